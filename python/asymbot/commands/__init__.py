@@ -1,0 +1,1 @@
+"""Subcommands of the ``asymbot`` command line, one module each."""

@@ -1,0 +1,17 @@
+"""Exceptions raised by asymbot. All derive from ``ValueError``."""
+
+
+class AsymbotError(ValueError):
+    """Base class of every error asymbot raises on bad input."""
+
+
+class ParameterError(AsymbotError):
+    """A parameter is non-finite, out of range, or the geometry cannot be assembled."""
+
+
+class WorkspaceError(AsymbotError):
+    """A configuration has no real solution (outside the workspace)."""
+
+
+class SingularityError(AsymbotError):
+    """A configuration is at or too near a singularity (det Jx, det Jq, or the parallelogram)."""

@@ -1,0 +1,140 @@
+"""Mechanism parameters (Table 1 of the paper, SI units).
+
+Lengths in m, masses in kg, moments of inertia in kg·m², g in m/s² (along +x3, which points
+down). ``Params`` is immutable and validated at construction; ``replace`` returns a new one.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+from .errors import ParameterError
+
+#: Fields that are lengths (must be finite and > 0).
+LENGTHS = ("L", "l", "a1", "a2", "a4", "a5", "a6")
+#: Fields that are bar or body masses (finite and > 0).
+MASSES = ("m1", "m2", "m3", "m4", "m5", "m6")
+#: Rotational inertias of the distributed model (finite and >= 0); ``None`` means a uniform
+#: slender rod: I_AC = m1·a1²/12, I_CE = m2·a2²/12, I_par = m5·a5²/12.
+INERTIAS = ("I_AC", "I_CE", "I_par")
+
+
+def _rod(m: float, a: float) -> float:
+    return m * a * a / 12.0
+
+
+@dataclass(frozen=True)
+class Params:
+    """Geometry, masses and inertias of the 2RSS+PPaP mechanism, in SI units.
+
+    Fields follow the paper: ``L`` half distance between the base revolute joints A and B,
+    ``l`` half distance between the platform spherical joints E and F, ``a1`` proximal bars AC
+    and BD, ``a2`` distal bars CE and DF, ``a5`` parallelogram bars; ``a4`` and ``a6`` are in
+    Table 1 but in no equation. ``m1`` each proximal bar, ``m2`` each distal bar, ``m3`` the
+    platform, ``m4`` the first slider H, ``m5`` the *total* mass of the parallelogram bars,
+    ``m6`` the body I, ``M`` the load (may be 0). ``g`` gravity along +x3 (down).
+
+    ``I_AC`` (each proximal bar, about its centre, axis ∥ x1), ``I_CE`` (transverse moment of
+    each distal bar about its centre; the moment about the bar's own axis never enters since
+    the bar does not spin about it) and ``I_par`` (sum over the parallelogram bars, about their
+    centres, axis ∥ x1) enter only the distributed model. Left as ``None`` they default to
+    uniform slender rods and follow their bar's mass and length through ``replace``.
+    """
+
+    L: float = 0.2
+    l: float = 0.1  # noqa: E741 - the paper's name
+    a1: float = 0.2
+    a2: float = 0.3
+    a4: float = 0.1
+    a5: float = 0.25
+    a6: float = 0.1
+    m1: float = 0.2
+    m2: float = 0.3
+    m3: float = 0.45
+    m4: float = 0.1
+    m5: float = 0.5
+    m6: float = 0.1
+    M: float = 0.0
+    g: float = 9.81
+    I_AC: float = None  # type: ignore[assignment]  # resolved in __post_init__
+    I_CE: float = None  # type: ignore[assignment]
+    I_par: float = None  # type: ignore[assignment]
+    _defaulted: frozenset = field(default=frozenset(), repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        defaulted = set(self._defaulted)
+        for name, (m, a) in {"I_AC": ("m1", "a1"), "I_CE": ("m2", "a2"), "I_par": ("m5", "a5")}.items():
+            if getattr(self, name) is None:
+                defaulted.add(name)
+                object.__setattr__(self, name, _rod(float(getattr(self, m)), float(getattr(self, a))))
+        object.__setattr__(self, "_defaulted", frozenset(defaulted))
+        for f in self.field_names():
+            v = getattr(self, f)
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                raise ParameterError(f"parameter {f} must be a real number, got {v!r}")
+            object.__setattr__(self, f, float(v))
+        _validate(self)
+
+    @classmethod
+    def paper(cls) -> "Params":
+        """Table 1 of the paper in SI units, slender-rod inertias."""
+        return cls()
+
+    @staticmethod
+    def field_names() -> tuple[str, ...]:
+        """Names of all public fields, in order."""
+        return tuple(f.name for f in dataclasses.fields(Params) if not f.name.startswith("_"))
+
+    def replace(self, **changes: float) -> "Params":
+        """A new ``Params`` with ``changes`` applied; defaulted inertias are recomputed."""
+        unknown = set(changes) - set(self.field_names())
+        if unknown:
+            raise ParameterError(f"unknown parameter(s): {', '.join(sorted(unknown))}")
+        values: dict[str, Any] = self.as_dict()
+        for name in self._defaulted:
+            values[name] = None
+        values.update(changes)
+        return Params(**values)
+
+    def as_dict(self) -> dict[str, float]:
+        """All public fields as a plain dict (inertias resolved)."""
+        return {f: getattr(self, f) for f in self.field_names()}
+
+    @classmethod
+    def from_mapping(cls, values: Mapping[str, Any]) -> "Params":
+        """Table 1 with the given fields changed; unknown keys raise ``ParameterError``."""
+        return cls.paper().replace(**dict(values))
+
+    @classmethod
+    def from_toml(cls, path: str) -> "Params":
+        """Read fields (SI units) from a TOML file, top-level keys or a ``[params]`` table."""
+        import tomllib
+
+        with open(path, "rb") as fh:
+            data = tomllib.load(fh)
+        if set(data) == {"params"} and isinstance(data["params"], dict):
+            data = data["params"]
+        return cls.from_mapping(data)
+
+
+def _validate(p: Params) -> None:
+    for f in p.field_names():
+        v = getattr(p, f)
+        if not math.isfinite(v):
+            raise ParameterError(f"parameter {f} must be finite, got {v}")
+    for f in LENGTHS + MASSES:
+        if getattr(p, f) <= 0.0:
+            raise ParameterError(f"parameter {f} must be > 0, got {getattr(p, f)}")
+    for f in ("M",) + INERTIAS:
+        if getattr(p, f) < 0.0:
+            raise ParameterError(f"parameter {f} must be >= 0, got {getattr(p, f)}")
+    # The two distal-bar spheres (centres C + (0, l, 0) and D - (0, l, 0)) must be able to meet:
+    # their closest approach is 2·(|L - l| - a1) when a1 < |L - l|.
+    gap = abs(p.L - p.l) - p.a1
+    if gap >= p.a2:
+        raise ParameterError(
+            f"geometry cannot be assembled: |L - l| - a1 = {gap} >= a2 = {p.a2}"
+        )

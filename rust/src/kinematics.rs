@@ -1,0 +1,223 @@
+//! Closed-form kinematics: eq. 1 (constraints), forward and inverse position, eq. 2
+//! (Jacobians) and its time derivative (end-effector acceleration).
+//!
+//! Frame (NOTES.md): x1 along the central actuator, x3 down, origin at the base centre.
+//! A = (0, −L, 0), B = (0, L, 0), C = (0, −L − a1 cos q2, a1 sin q2),
+//! D = (0, L + a1 cos q3, a1 sin q3), E = x − (0, l, 0), F = x + (0, l, 0).
+
+use nalgebra::{Matrix3, Vector3};
+
+use crate::error::{Error, Limb};
+use crate::params::Params;
+
+/// Default threshold on |det Jx| / a2² below which a configuration counts as singular.
+pub const DEFAULT_SINGULAR_TOL: f64 = 1e-6;
+
+/// Eq. 1: the three constraint residuals φ(q, x) [m, m², m²]; zero on the mechanism.
+pub fn constraint_residuals(p: &Params, q: &Vector3<f64>, x: &Vector3<f64>) -> Vector3<f64> {
+    let (s2, c2) = q[1].sin_cos();
+    let (s3, c3) = q[2].sin_cos();
+    let (a1, a2, dl) = (p.a1(), p.a2(), p.L() - p.l());
+    Vector3::new(
+        x[0] - q[0],
+        x[0].powi(2) + (x[1] + dl + a1 * c2).powi(2) + (x[2] - a1 * s2).powi(2) - a2 * a2,
+        x[0].powi(2) + (x[1] - dl - a1 * c3).powi(2) + (x[2] - a1 * s3).powi(2) - a2 * a2,
+    )
+}
+
+/// Forward kinematics x(q) in closed form, in the working mode of NOTES.md (the platform
+/// hangs below the base: the larger-x3 root of eq. 1).
+///
+/// x1 = q1, and (x2, x3) is where the two circles of radius √(a2² − q1²) around
+/// C + (0, l, 0) and D − (0, l, 0) meet.
+///
+/// ```
+/// use asymbot::{kinematics::forward_kinematics, Params};
+/// use nalgebra::Vector3;
+/// let x = forward_kinematics(&Params::paper(), &Vector3::new(0.0, 0.25 * std::f64::consts::PI, 0.25 * std::f64::consts::PI)).unwrap();
+/// assert!((x[2] - 0.319510).abs() < 1e-6 && x[0].abs() < 1e-15 && x[1].abs() < 1e-15);
+/// ```
+pub fn forward_kinematics(p: &Params, q: &Vector3<f64>) -> Result<Vector3<f64>, Error> {
+    let (s2, c2) = q[1].sin_cos();
+    let (s3, c3) = q[2].sin_cos();
+    fk_from_trig(p, q[0], s2, c2, s3, c3)
+}
+
+fn fk_from_trig(p: &Params, q1: f64, s2: f64, c2: f64, s3: f64, c3: f64) -> Result<Vector3<f64>, Error> {
+    let (a1, a2, dl) = (p.a1(), p.a2(), p.L() - p.l());
+    let r2 = a2 * a2 - q1 * q1;
+    // centres of the two circles in the (x2, x3) plane
+    let (y2, z2) = (-dl - a1 * c2, a1 * s2);
+    let (y3, z3) = (dl + a1 * c3, a1 * s3);
+    let (dy, dz) = (y3 - y2, z3 - z2);
+    let d2 = dy * dy + dz * dz;
+    let h2 = r2 - 0.25 * d2;
+    if !(r2 > 0.0 && h2 >= 0.0) {
+        return Err(Error::OutOfWorkspace { limb: Limb::Both, excess: -h2.min(r2) });
+    }
+    if d2 == 0.0 {
+        // both circles coincide: the platform's (x2, x3) is undetermined
+        return Err(Error::Singular { quantity: "det Jx / a2^2", value: 0.0, tol: 0.0 });
+    }
+    // unit normal to the line of centres with a positive x3 component (hanging below)
+    let k = (h2 / d2).sqrt() * dy.signum();
+    Ok(Vector3::new(q1, 0.5 * (y2 + y3) - k * dz, 0.5 * (z2 + z3) + k * dy))
+}
+
+/// Inverse kinematics q(x) in closed form, on the branch of the home pose (elbows C and D
+/// outside and below the base joints at q = (0, π/4, π/4)).
+///
+/// For each RSS limb eq. 1 reads α cos q − β sin q = k with α = ±x2 − l + L, β = x3,
+/// k = (a2² − x1² − α² − β² − a1²)/(2 a1); then q = acos(k/√(α² + β²)) − atan2(β, α).
+pub fn inverse_kinematics(p: &Params, x: &Vector3<f64>) -> Result<Vector3<f64>, Error> {
+    let (a1, a2, dl) = (p.a1(), p.a2(), p.L() - p.l());
+    let rho2 = a2 * a2 - x[0] * x[0];
+    let limb = |alpha: f64, which: Limb| -> Result<f64, Error> {
+        let beta = x[2];
+        let r = alpha.hypot(beta);
+        let k = (rho2 - alpha * alpha - beta * beta - a1 * a1) / (2.0 * a1);
+        let ratio = k / r;
+        if !(ratio.abs() <= 1.0) {
+            // squared-reach shortfall: (|k| − r)·2a1 in m²
+            return Err(Error::OutOfWorkspace { limb: which, excess: (k.abs() - r) * 2.0 * a1 });
+        }
+        Ok(ratio.acos() - beta.atan2(alpha))
+    };
+    Ok(Vector3::new(x[0], limb(x[1] + dl, Limb::Left)?, limb(-x[1] + dl, Limb::Right)?))
+}
+
+/// Eq. 2: Jx and Jq at (q, x), with J_q33 corrected (NOTES.md erratum 2: the paper prints
+/// the first term of J_q33 with a + sign; differentiating eq. 1 gives −).
+pub fn jacobians(p: &Params, q: &Vector3<f64>, x: &Vector3<f64>) -> (Matrix3<f64>, Matrix3<f64>) {
+    let c = Configuration::assemble(p, q, x);
+    (c.jx(), Matrix3::from_diagonal(&c.jq))
+}
+
+/// Everything position-level at one configuration, computed once and shared by the
+/// kinematics and both dynamic models.
+#[derive(Clone, Copy, Debug)]
+pub struct Configuration {
+    /// actuator coordinates q = (q1 [m], q2 [rad], q3 [rad])
+    pub q: Vector3<f64>,
+    /// end-effector position x [m]
+    pub x: Vector3<f64>,
+    /// (sin q2, cos q2)
+    pub sc2: (f64, f64),
+    /// (sin q3, cos q3)
+    pub sc3: (f64, f64),
+    /// u = E − C [m]: row 2 of Jx
+    pub u: Vector3<f64>,
+    /// w = F − D [m]: row 3 of Jx
+    pub w: Vector3<f64>,
+    /// diagonal of Jq: (1, J_q22, J_q33) [1, m², m²]
+    pub jq: Vector3<f64>,
+    /// det Jx [m²]
+    pub det_jx: f64,
+    /// J_xq = Jx⁻¹ Jq (eq. 5a), in closed form
+    pub jxq: Matrix3<f64>,
+    /// s = √(a5² − x2²) [m]: height of the parallelogram (eq. 5f)
+    pub s: f64,
+}
+
+impl Configuration {
+    /// Forward kinematics and the Jacobians at q, with the checks the dynamics needs:
+    /// inside the workspace, |det Jx|/a2² ≥ `singular_tol`, and the parallelogram not
+    /// flat (|x2| < a5 with sin θ_H = s/a5 ≥ `singular_tol`).
+    pub fn new(p: &Params, q: &Vector3<f64>, singular_tol: f64) -> Result<Self, Error> {
+        let x = forward_kinematics(p, q)?;
+        let a5 = p.a5();
+        if x[1].abs() >= a5 {
+            return Err(Error::OutOfWorkspace { limb: Limb::Central, excess: x[1].abs() - a5 });
+        }
+        let c = Self::assemble(p, q, &x);
+        let rel = c.det_jx / (p.a2() * p.a2());
+        if !(rel.abs() >= singular_tol) {
+            return Err(Error::Singular { quantity: "det Jx / a2^2", value: rel, tol: singular_tol });
+        }
+        if !(c.s / a5 >= singular_tol) {
+            return Err(Error::Singular { quantity: "parallelogram sin(theta_H)", value: c.s / a5, tol: singular_tol });
+        }
+        Ok(c)
+    }
+
+    /// The position-level quantities at a given (q, x), without checks.
+    pub fn assemble(p: &Params, q: &Vector3<f64>, x: &Vector3<f64>) -> Self {
+        let (a1, dl) = (p.a1(), p.L() - p.l());
+        let sc2 = q[1].sin_cos();
+        let sc3 = q[2].sin_cos();
+        let (s2, c2) = sc2;
+        let (s3, c3) = sc3;
+        let u = Vector3::new(x[0], x[1] + dl + a1 * c2, x[2] - a1 * s2);
+        let w = Vector3::new(x[0], x[1] - dl - a1 * c3, x[2] - a1 * s3);
+        let jq = Vector3::new(1.0, a1 * (u[1] * s2 + u[2] * c2), a1 * (-w[1] * s3 + w[2] * c3));
+        let det_jx = u[1] * w[2] - u[2] * w[1];
+        let jxq = Self::jx_inv(x[0], &u, &w, det_jx) * Matrix3::from_diagonal(&jq);
+        let s = (p.a5() * p.a5() - x[1] * x[1]).max(0.0).sqrt();
+        Configuration { q: *q, x: *x, sc2, sc3, u, w, jq, det_jx, jxq, s }
+    }
+
+    /// Jx⁻¹ in closed form: Jx = [[1, 0, 0], [x1, u2, u3], [x1, w2, w3]].
+    fn jx_inv(x1: f64, u: &Vector3<f64>, w: &Vector3<f64>, det: f64) -> Matrix3<f64> {
+        let k = 1.0 / det;
+        Matrix3::new(
+            1.0, 0.0, 0.0,
+            x1 * (u[2] - w[2]) * k, w[2] * k, -u[2] * k,
+            x1 * (w[1] - u[1]) * k, -w[1] * k, u[1] * k,
+        )
+    }
+
+    /// Jx of eq. 2.
+    pub fn jx(&self) -> Matrix3<f64> {
+        Matrix3::new(1.0, 0.0, 0.0, self.u[0], self.u[1], self.u[2], self.w[0], self.w[1], self.w[2])
+    }
+
+    /// det Jq = J_q22 · J_q33 [m⁴].
+    pub fn det_jq(&self) -> f64 {
+        self.jq[1] * self.jq[2]
+    }
+
+    /// Velocities and accelerations of x, C and D for actuator rates (q̇, q̈) (eq. 2 and its
+    /// time derivative).
+    pub fn motion(&self, p: &Params, qd: &Vector3<f64>, qdd: &Vector3<f64>) -> Motion {
+        let a1 = p.a1();
+        let (s2, c2) = self.sc2;
+        let (s3, c3) = self.sc3;
+        // ∂C/∂q2 and ∂D/∂q3 (eq. 5b, 5c)
+        let tc = Vector3::new(0.0, a1 * s2, a1 * c2);
+        let td = Vector3::new(0.0, -a1 * s3, a1 * c3);
+        let cd = tc * qd[1];
+        let dd = td * qd[2];
+        let cdd = tc * qdd[1] + Vector3::new(0.0, a1 * c2, -a1 * s2) * (qd[1] * qd[1]);
+        let ddd = td * qdd[2] + Vector3::new(0.0, -a1 * c3, -a1 * s3) * (qd[2] * qd[2]);
+        let xd = self.jxq * qd;
+        // d/dt of |E − C|² = a2²:  u·ẍ = u·C̈ − |ẋ − Ċ|²  (and likewise for w)
+        let rhs = Vector3::new(
+            qdd[0],
+            self.u.dot(&cdd) - (xd - cd).norm_squared(),
+            self.w.dot(&ddd) - (xd - dd).norm_squared(),
+        );
+        let xdd = Self::jx_inv(self.x[0], &self.u, &self.w, self.det_jx) * rhs;
+        Motion { xd, xdd, tc, td, cd, dd, cdd, ddd }
+    }
+}
+
+/// Velocity- and acceleration-level quantities at one state.
+#[derive(Clone, Copy, Debug)]
+pub struct Motion {
+    /// end-effector velocity ẋ [m/s]
+    pub xd: Vector3<f64>,
+    /// end-effector acceleration ẍ [m/s²]
+    pub xdd: Vector3<f64>,
+    /// ∂C/∂q2 [m/rad]
+    pub tc: Vector3<f64>,
+    /// ∂D/∂q3 [m/rad]
+    pub td: Vector3<f64>,
+    /// Ċ [m/s]
+    pub cd: Vector3<f64>,
+    /// Ḋ [m/s]
+    pub dd: Vector3<f64>,
+    /// C̈ [m/s²]
+    pub cdd: Vector3<f64>,
+    /// D̈ [m/s²]
+    pub ddd: Vector3<f64>,
+}

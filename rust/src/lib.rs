@@ -1,0 +1,30 @@
+//! asymbot: closed-form kinematics and inverse dynamics of the 3-dof asymmetric parallel
+//! pick-and-place robot (2 RSS limbs + a central PPaP limb, three translations), after the
+//! paper "Dynamic Model of a 3-dof Asymmetric Parallel Mechanism".
+//!
+//! Conventions (binding): x1 along the central prismatic actuator, x3 points down (gravity
+//! +g along x3), working mode with the platform below the base; SI units throughout.
+//!
+//! ```
+//! use asymbot::{Mechanism, Model, Params};
+//! use nalgebra::Vector3;
+//! let mech = Mechanism::new(Params::paper());
+//! let q = Vector3::new(0.0, std::f64::consts::FRAC_PI_4, std::f64::consts::FRAC_PI_4);
+//! let tau = mech.inverse_dynamics(Model::Lumped, &q, &Vector3::zeros(), &Vector3::zeros()).unwrap();
+//! // symmetric static pose: no force on the central slider, equal torques on q2 and q3
+//! assert!(tau[0].abs() < 1e-12 && (tau[1] - tau[2]).abs() < 1e-12);
+//! ```
+
+pub mod batch;
+pub mod dynamics;
+pub mod error;
+pub mod kinematics;
+mod mechanism;
+pub mod params;
+#[cfg(feature = "python")]
+mod python;
+
+pub use dynamics::Model;
+pub use error::{BatchError, Error, Limb};
+pub use mechanism::Mechanism;
+pub use params::{Params, RawParams};

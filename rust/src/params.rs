@@ -1,0 +1,182 @@
+//! Mechanism parameters: Table 1 of the paper in SI units, validated once at construction.
+
+use crate::error::Error;
+
+macro_rules! params {
+    ($( $(#[$doc:meta])* $name:ident ),* $(,)?) => {
+        /// Raw, unvalidated parameters (SI units: m, kg, kg·m², m/s²). Turn them into
+        /// [`Params`] with [`Params::new`]. `Default` is Table 1 with slender-rod inertias.
+        #[allow(non_snake_case)]
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct RawParams {
+            $( $(#[$doc])* pub $name: f64, )*
+        }
+
+        /// Validated, immutable parameters. Read them with the accessor of the same name.
+        #[allow(non_snake_case)]
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct Params {
+            raw: RawParams,
+        }
+
+        #[allow(non_snake_case)]
+        impl Params {
+            $(
+                $(#[$doc])*
+                #[inline(always)]
+                pub fn $name(&self) -> f64 { self.raw.$name }
+            )*
+        }
+
+        impl RawParams {
+            /// Every field with its name, in declaration order.
+            pub fn fields(&self) -> [(&'static str, f64); [$(stringify!($name)),*].len()] {
+                [$((stringify!($name), self.$name)),*]
+            }
+
+            /// Sets the field called `name`; `false` if there is no such field.
+            pub fn set(&mut self, name: &str, value: f64) -> bool {
+                match name {
+                    $(stringify!($name) => { self.$name = value; true })*
+                    _ => false,
+                }
+            }
+        }
+
+        /// Names of all parameter fields, in declaration order.
+        pub const FIELD_NAMES: &[&str] = &[$(stringify!($name)),*];
+    };
+}
+
+params! {
+    /// Half distance between the base revolute joints A and B [m].
+    L,
+    /// Half distance between the platform spherical joints E and F [m].
+    l,
+    /// Length of the proximal bars AC and BD [m].
+    a1,
+    /// Length of the distal bars CE and DF [m].
+    a2,
+    /// Table 1 length a4 [m]; enters no equation.
+    a4,
+    /// Length of the parallelogram bars [m].
+    a5,
+    /// Table 1 length a6 [m]; enters no equation.
+    a6,
+    /// Mass of each proximal bar [kg].
+    m1,
+    /// Mass of each distal bar [kg].
+    m2,
+    /// Mass of the platform [kg].
+    m3,
+    /// Mass of the first slider H of the central limb [kg].
+    m4,
+    /// Total mass of the parallelogram bars [kg] (NOTES.md: eq. 4's 2·m5 is a misprint).
+    m5,
+    /// Mass of the body I of the central limb [kg].
+    m6,
+    /// Load mass carried by the platform [kg]; may be zero.
+    M,
+    /// Gravity along +x3 (x3 points down) [m/s²].
+    g,
+    /// Moment of inertia of each proximal bar about its centre, axis ∥ x1 [kg·m²] (distributed model).
+    I_AC,
+    /// Transverse moment of each distal bar about its centre [kg·m²] (distributed model).
+    I_CE,
+    /// Sum over the parallelogram bars of their moments about their centres, axis ∥ x1 [kg·m²].
+    I_par,
+}
+
+impl Default for RawParams {
+    fn default() -> Self {
+        let (a1, a2, a5, m1, m2, m5) = (0.2, 0.3, 0.25, 0.2, 0.3, 0.5);
+        RawParams {
+            L: 0.2,
+            l: 0.1,
+            a1,
+            a2,
+            a4: 0.1,
+            a5,
+            a6: 0.1,
+            m1,
+            m2,
+            m3: 0.45,
+            m4: 0.1,
+            m5,
+            m6: 0.1,
+            M: 0.0,
+            g: 9.81,
+            I_AC: m1 * a1 * a1 / 12.0,
+            I_CE: m2 * a2 * a2 / 12.0,
+            I_par: m5 * a5 * a5 / 12.0,
+        }
+    }
+}
+
+impl Params {
+    /// Validates `raw`: every field finite; lengths and bar masses > 0; `M` and the
+    /// inertias ≥ 0; and a geometry that can be assembled (|L − l| − a1 < a2).
+    pub fn new(raw: RawParams) -> Result<Self, Error> {
+        for (name, value) in raw.fields() {
+            if !value.is_finite() {
+                return Err(Error::InvalidParameter { name, value, requirement: "finite" });
+            }
+            let positive = !matches!(name, "M" | "g" | "I_AC" | "I_CE" | "I_par");
+            if positive && value <= 0.0 {
+                return Err(Error::InvalidParameter { name, value, requirement: "> 0" });
+            }
+            if matches!(name, "M" | "I_AC" | "I_CE" | "I_par") && value < 0.0 {
+                return Err(Error::InvalidParameter { name, value, requirement: ">= 0" });
+            }
+        }
+        // Closest approach of the two circles that carry the platform is 2·(|L − l| − a1).
+        let gap = (raw.L - raw.l).abs() - raw.a1;
+        if gap >= raw.a2 {
+            return Err(Error::CannotAssemble { gap, a2: raw.a2 });
+        }
+        Ok(Params { raw })
+    }
+
+    /// Table 1 of the paper in SI units, with uniform slender-rod inertias.
+    pub fn paper() -> Self {
+        Params { raw: RawParams::default() }
+    }
+
+    /// The raw values, e.g. to change some and validate again.
+    pub fn raw(&self) -> RawParams {
+        self.raw
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_is_valid_and_defaults_are_rods() {
+        let p = Params::new(RawParams::default()).unwrap();
+        assert_eq!(p, Params::paper());
+        assert!((p.I_CE() - 0.3 * 0.09 / 12.0).abs() < 1e-18);
+    }
+
+    #[test]
+    fn rejects_bad_values_with_the_numbers() {
+        let mut raw = RawParams::default();
+        raw.a2 = -0.3;
+        assert_eq!(
+            Params::new(raw),
+            Err(Error::InvalidParameter { name: "a2", value: -0.3, requirement: "> 0" })
+        );
+        let mut raw = RawParams::default();
+        raw.I_CE = f64::NAN;
+        assert!(matches!(Params::new(raw), Err(Error::InvalidParameter { name: "I_CE", .. })));
+        let mut raw = RawParams::default();
+        raw.M = 0.0;
+        raw.I_AC = 0.0;
+        assert!(Params::new(raw).is_ok());
+        let mut raw = RawParams::default();
+        raw.L = 1.0;
+        assert!(matches!(Params::new(raw), Err(Error::CannotAssemble { .. })));
+        assert!(!raw.set("nope", 1.0));
+    }
+}

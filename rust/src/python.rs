@@ -1,0 +1,340 @@
+//! Python bindings (`asymbot_rs._core`), behind the `python` feature. This layer converts,
+//! checks shapes, releases the GIL and calls the core; it holds no mathematics.
+
+use std::borrow::Cow;
+
+use numpy::ndarray::IxDyn;
+use numpy::{AllowTypeChange, PyArray, PyArrayLikeDyn, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple, PyType};
+
+use crate::error::{BatchError, Error};
+use crate::params::{RawParams, FIELD_NAMES};
+use crate::{Mechanism, Model, Params};
+
+/// Batches at least this long are computed with the GIL released.
+const RELEASE_GIL_FROM: usize = 64;
+
+type ArrayIn<'py> = PyArrayLikeDyn<'py, f64, AllowTypeChange>;
+
+/// Raises the `asymbot.errors` class that matches `e`, with `prefix` before the message.
+fn to_pyerr(py: Python<'_>, e: &Error, index: Option<usize>) -> PyErr {
+    let class = match e {
+        Error::InvalidParameter { .. } | Error::CannotAssemble { .. } => "ParameterError",
+        Error::OutOfWorkspace { .. } => "WorkspaceError",
+        Error::Singular { .. } => "SingularityError",
+        _ => "AsymbotError",
+    };
+    let msg = match index {
+        Some(i) => BatchError { index: i, error: *e }.to_string(),
+        None => e.to_string(),
+    };
+    let lookup = || -> PyResult<PyErr> {
+        let cls = py.import("asymbot.errors")?.getattr(class)?;
+        let err = PyErr::from_type(cls.cast_into::<PyType>()?, msg.clone());
+        if let Some(i) = index {
+            err.value(py).setattr("index", i)?;
+        }
+        Ok(err)
+    };
+    lookup().unwrap_or_else(|_| PyValueError::new_err(msg))
+}
+
+fn batch_err(py: Python<'_>, e: BatchError) -> PyErr {
+    to_pyerr(py, &e.error, Some(e.index))
+}
+
+fn parse_model(model: &str) -> PyResult<Model> {
+    model
+        .parse()
+        .map_err(|()| PyValueError::new_err(format!("model must be 'lumped' or 'distributed', got {model:?}")))
+}
+
+/// Input rows: one sample of shape (3,) or a batch of shape (N, 3).
+struct Rows<'a> {
+    data: Cow<'a, [f64]>,
+    batch: Option<usize>,
+}
+
+impl Rows<'_> {
+    fn n(&self) -> usize {
+        self.batch.unwrap_or(1)
+    }
+}
+
+fn rows<'a>(name: &str, a: &'a ArrayIn<'_>) -> PyResult<Rows<'a>> {
+    let shape = a.shape();
+    let batch = match shape {
+        [3] => None,
+        [n, 3] => Some(*n),
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "{name} must have shape (3,) or (N, 3), got {shape:?}"
+            )))
+        }
+    };
+    let data = match a.as_slice() {
+        Ok(s) => Cow::Borrowed(s),
+        // Fortran-ordered or strided input: one contiguous copy
+        Err(_) => Cow::Owned(a.as_array().iter().copied().collect()),
+    };
+    Ok(Rows { data, batch })
+}
+
+fn same_shape(names: &[&str], rs: &[&Rows<'_>]) -> PyResult<()> {
+    if rs.iter().any(|r| r.batch != rs[0].batch) {
+        let shapes: Vec<String> = names
+            .iter()
+            .zip(rs)
+            .map(|(n, r)| match r.batch {
+                Some(b) => format!("{n}: ({b}, 3)"),
+                None => format!("{n}: (3,)"),
+            })
+            .collect();
+        return Err(PyValueError::new_err(format!("shapes do not match: {}", shapes.join(", "))));
+    }
+    Ok(())
+}
+
+/// A new float64 array of shape `batch`×`tail` (or `tail` for a single sample).
+fn output<'py>(py: Python<'py>, batch: Option<usize>, tail: &[usize]) -> Bound<'py, PyArray<f64, IxDyn>> {
+    let mut dims: Vec<usize> = batch.into_iter().collect();
+    dims.extend_from_slice(tail);
+    PyArray::zeros(py, IxDyn(&dims), false)
+}
+
+/// Runs `f` over the samples with the GIL released for long batches.
+fn run<F>(py: Python<'_>, n: usize, f: F) -> PyResult<()>
+where
+    F: FnOnce() -> Result<(), BatchError> + Send,
+{
+    let res = if n >= RELEASE_GIL_FROM { py.detach(f) } else { f() };
+    res.map_err(|e| {
+        // a single (3,) sample reports no index
+        if n == 1 {
+            to_pyerr(py, &e.error, None)
+        } else {
+            batch_err(py, e)
+        }
+    })
+}
+
+fn params_from(obj: &Bound<'_, PyAny>) -> PyResult<Params> {
+    let mut raw = RawParams::default();
+    let dict = obj.cast::<PyDict>().ok();
+    for &name in FIELD_NAMES {
+        let v = match &dict {
+            Some(d) => match d.get_item(name)? {
+                Some(v) => v,
+                None => continue,
+            },
+            None => obj.getattr(name)?,
+        };
+        raw.set(name, v.extract::<f64>()?);
+    }
+    if let Some(d) = dict {
+        for k in d.keys() {
+            let k: String = k.extract()?;
+            if !FIELD_NAMES.contains(&k.as_str()) {
+                return Err(to_pyerr(
+                    obj.py(),
+                    &Error::InvalidParameter { name: "(unknown key)", value: f64::NAN, requirement: "a field name" },
+                    None,
+                ));
+            }
+        }
+    }
+    Params::new(raw).map_err(|e| to_pyerr(obj.py(), &e, None))
+}
+
+/// The mechanism with its parameters. Every method takes one sample of shape (3,) or a
+/// batch of shape (N, 3) (any memory order; lists, ints and float32 are converted) and
+/// returns arrays shaped alike. Units: q = (q1 m, q2 rad, q3 rad), x in m,
+/// τ = (τ1 N, τ2 N·m, τ3 N·m).
+#[pyclass(name = "Mechanism", module = "asymbot_rs", subclass, frozen)]
+struct PyMechanism {
+    inner: Mechanism,
+    params: Py<PyAny>,
+}
+
+#[pymethods]
+impl PyMechanism {
+    /// Mechanism(params=None, singular_tol=1e-6): params is an `asymbot.Params` (or a mapping
+    /// of its fields; None means Table 1). `singular_tol` bounds |det Jx|/a2² and sin θ_H of
+    /// the parallelogram from below: closer configurations raise `SingularityError`.
+    #[new]
+    #[pyo3(signature = (params = None, singular_tol = crate::kinematics::DEFAULT_SINGULAR_TOL))]
+    fn new(py: Python<'_>, params: Option<Bound<'_, PyAny>>, singular_tol: f64) -> PyResult<Self> {
+        let params = match params {
+            Some(p) => p,
+            None => py.import("asymbot.params")?.getattr("Params")?.call_method0("paper")?,
+        };
+        let inner = Mechanism::new(params_from(&params)?)
+            .with_singular_tol(singular_tol)
+            .map_err(|e| to_pyerr(py, &e, None))?;
+        Ok(PyMechanism { inner, params: params.unbind() })
+    }
+
+    /// The parameters this mechanism was built from.
+    #[getter]
+    fn params(&self, py: Python<'_>) -> Py<PyAny> {
+        self.params.clone_ref(py)
+    }
+
+    /// The singularity threshold in force.
+    #[getter]
+    fn singular_tol(&self) -> f64 {
+        self.inner.singular_tol()
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        Ok(format!("Mechanism({}, singular_tol={:e})", self.params.bind(py).repr()?, self.inner.singular_tol()))
+    }
+
+    /// forward_kinematics(q) -> x; forward_kinematics(q, qd, qdd) -> (x, xd, xdd).
+    #[pyo3(signature = (q, qd = None, qdd = None))]
+    fn forward_kinematics<'py>(
+        &self,
+        py: Python<'py>,
+        q: ArrayIn<'py>,
+        qd: Option<ArrayIn<'py>>,
+        qdd: Option<ArrayIn<'py>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let m = self.inner;
+        let q = rows("q", &q)?;
+        match (qd, qdd) {
+            (None, None) => {
+                let x = output(py, q.batch, &[3]);
+                {
+                    let mut xw = x.readwrite();
+                    let xs = xw.as_slice_mut()?;
+                    run(py, q.n(), || m.forward_kinematics_batch(&q.data, xs))?;
+                }
+                Ok(x.into_any())
+            }
+            (Some(qd), Some(qdd)) => {
+                let (qd, qdd) = (rows("qd", &qd)?, rows("qdd", &qdd)?);
+                same_shape(&["q", "qd", "qdd"], &[&q, &qd, &qdd])?;
+                let outs = [0, 1, 2].map(|_| output(py, q.batch, &[3]));
+                {
+                    let mut w = outs.each_ref().map(|o| o.readwrite());
+                    let [a, b, c] = &mut w;
+                    let (a, b, c) = (a.as_slice_mut()?, b.as_slice_mut()?, c.as_slice_mut()?);
+                    run(py, q.n(), || m.forward_kinematics_motion_batch(&q.data, &qd.data, &qdd.data, [a, b, c]))?;
+                }
+                Ok(PyTuple::new(py, outs)?.into_any())
+            }
+            _ => Err(PyValueError::new_err("give both qd and qdd, or neither")),
+        }
+    }
+
+    /// inverse_kinematics(x) -> q on the branch of the home pose.
+    fn inverse_kinematics<'py>(&self, py: Python<'py>, x: ArrayIn<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let m = self.inner;
+        let x = rows("x", &x)?;
+        let q = output(py, x.batch, &[3]);
+        {
+            let mut qw = q.readwrite();
+            let qs = qw.as_slice_mut()?;
+            run(py, x.n(), || m.inverse_kinematics_batch(&x.data, qs))?;
+        }
+        Ok(q.into_any())
+    }
+
+    /// jacobians(q) -> (Jx, Jq) of eq. 2, each (3, 3) or (N, 3, 3).
+    fn jacobians<'py>(&self, py: Python<'py>, q: ArrayIn<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let m = self.inner;
+        let q = rows("q", &q)?;
+        let (jx, jq) = (output(py, q.batch, &[3, 3]), output(py, q.batch, &[3, 3]));
+        {
+            let (mut a, mut b) = (jx.readwrite(), jq.readwrite());
+            let (a, b) = (a.as_slice_mut()?, b.as_slice_mut()?);
+            run(py, q.n(), || m.jacobians_batch(&q.data, a, b))?;
+        }
+        PyTuple::new(py, [jx, jq])
+    }
+
+    /// inverse_dynamics(q, qd, qdd, model="lumped") -> tau [N, N·m, N·m].
+    #[pyo3(signature = (q, qd, qdd, model = "lumped"))]
+    fn inverse_dynamics<'py>(
+        &self,
+        py: Python<'py>,
+        q: ArrayIn<'py>,
+        qd: ArrayIn<'py>,
+        qdd: ArrayIn<'py>,
+        model: &str,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (m, model) = (self.inner, parse_model(model)?);
+        let (q, qd, qdd) = (rows("q", &q)?, rows("qd", &qd)?, rows("qdd", &qdd)?);
+        same_shape(&["q", "qd", "qdd"], &[&q, &qd, &qdd])?;
+        let tau = output(py, q.batch, &[3]);
+        {
+            let mut w = tau.readwrite();
+            let ts = w.as_slice_mut()?;
+            run(py, q.n(), || m.inverse_dynamics_batch(model, &q.data, &qd.data, &qdd.data, ts))?;
+        }
+        Ok(tau.into_any())
+    }
+
+    /// mass_matrix(q, model="lumped") -> M, (3, 3) or (N, 3, 3), symmetric positive definite.
+    #[pyo3(signature = (q, model = "lumped"))]
+    fn mass_matrix<'py>(&self, py: Python<'py>, q: ArrayIn<'py>, model: &str) -> PyResult<Bound<'py, PyAny>> {
+        let (m, model) = (self.inner, parse_model(model)?);
+        let q = rows("q", &q)?;
+        let mm = output(py, q.batch, &[3, 3]);
+        {
+            let mut w = mm.readwrite();
+            let ms = w.as_slice_mut()?;
+            run(py, q.n(), || m.mass_matrix_batch(model, &q.data, ms))?;
+        }
+        Ok(mm.into_any())
+    }
+
+    /// bias_forces(q, qd, model="lumped") -> h = tau(q, qd, 0): gravity, Coriolis, centrifugal.
+    #[pyo3(signature = (q, qd, model = "lumped"))]
+    fn bias_forces<'py>(&self, py: Python<'py>, q: ArrayIn<'py>, qd: ArrayIn<'py>, model: &str) -> PyResult<Bound<'py, PyAny>> {
+        let (m, model) = (self.inner, parse_model(model)?);
+        let (q, qd) = (rows("q", &q)?, rows("qd", &qd)?);
+        same_shape(&["q", "qd"], &[&q, &qd])?;
+        let h = output(py, q.batch, &[3]);
+        {
+            let mut w = h.readwrite();
+            let hs = w.as_slice_mut()?;
+            run(py, q.n(), || m.bias_forces_batch(model, &q.data, &qd.data, hs))?;
+        }
+        Ok(h.into_any())
+    }
+
+    /// forward_dynamics(q, qd, tau, model="lumped") -> qdd = M⁻¹(tau − h).
+    #[pyo3(signature = (q, qd, tau, model = "lumped"))]
+    fn forward_dynamics<'py>(
+        &self,
+        py: Python<'py>,
+        q: ArrayIn<'py>,
+        qd: ArrayIn<'py>,
+        tau: ArrayIn<'py>,
+        model: &str,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (m, model) = (self.inner, parse_model(model)?);
+        let (q, qd, tau) = (rows("q", &q)?, rows("qd", &qd)?, rows("tau", &tau)?);
+        same_shape(&["q", "qd", "tau"], &[&q, &qd, &tau])?;
+        let qdd = output(py, q.batch, &[3]);
+        {
+            let mut w = qdd.readwrite();
+            let s = w.as_slice_mut()?;
+            run(py, q.n(), || m.forward_dynamics_batch(model, &q.data, &qd.data, &tau.data, s))?;
+        }
+        Ok(qdd.into_any())
+    }
+}
+
+/// The compiled core of asymbot.
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyMechanism>()?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("FIELD_NAMES", FIELD_NAMES.to_vec())?;
+    m.add("DEFAULT_SINGULAR_TOL", crate::kinematics::DEFAULT_SINGULAR_TOL)?;
+    Ok(())
+}
