@@ -1,0 +1,77 @@
+//! The scalar calls allocate nothing on the heap: a counting global allocator around many calls.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use asymbot::{Mechanism, Model, Params};
+use nalgebra::Vector3;
+
+struct Counting;
+
+thread_local! {
+    // allocations made by this thread only (the test harness allocates on others)
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(|c| c.get())
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn scalar_calls_do_not_allocate() {
+    let m = Mechanism::new(Params::paper());
+    let mut acc = 0.0;
+    // the counter does count this thread's allocations
+    let probe = allocations();
+    drop(std::hint::black_box(Vec::<u8>::with_capacity(8)));
+    assert_eq!(allocations(), probe + 1);
+    let before = allocations();
+    for k in 0..10_000 {
+        let t = k as f64 * 1e-3;
+        let q = Vector3::new(0.1 * (2.0 * t).sin(), 0.8 + 0.2 * (5.0 * t).sin(), 0.8 + 0.2 * (5.0 * t).cos());
+        let qd = Vector3::new(0.2, -0.5, 0.7);
+        let qdd = Vector3::new(-1.0, 3.0, 2.0);
+        let x = m.forward_kinematics(&q).unwrap();
+        let (_, xd, xdd) = m.forward_kinematics_motion(&q, &qd, &qdd).unwrap();
+        let back = m.inverse_kinematics(&x).unwrap();
+        let (jx, jq) = m.jacobians(&q).unwrap();
+        for model in [Model::Lumped, Model::Distributed] {
+            let tau = m.inverse_dynamics(model, &q, &qd, &qdd).unwrap();
+            let mm = m.mass_matrix(model, &q).unwrap();
+            let h = m.bias_forces(model, &q, &qd).unwrap();
+            let a = m.forward_dynamics(model, &q, &qd, &tau).unwrap();
+            acc += tau.sum() + mm.trace() + h.sum() + a.sum();
+        }
+        // errors are values too: no allocation on the failure path either
+        let err = m.forward_kinematics(&Vector3::new(1.0, 0.0, 0.0)).unwrap_err();
+        acc += xd.sum() + xdd.sum() + back.sum() + jx.trace() + jq.trace() + matches!(err, asymbot::Error::OutOfWorkspace { .. }) as u8 as f64;
+    }
+    let after = allocations();
+    assert!(acc.is_finite());
+    assert_eq!(after - before, 0, "{} heap allocations in 10 000 scalar iterations", after - before);
+}
+
+#[test]
+fn small_batches_allocate_nothing_either() {
+    let m = Mechanism::new(Params::paper());
+    let q: Vec<f64> = (0..300).map(|i| if i % 3 == 0 { 0.0 } else { 0.8 }).collect();
+    let (qd, qdd) = (vec![0.1; 300], vec![0.2; 300]);
+    let mut tau = vec![0.0; 300];
+    let before = allocations();
+    m.inverse_dynamics_batch(Model::Distributed, &q, &qd, &qdd, &mut tau).unwrap();
+    assert_eq!(allocations() - before, 0);
+    assert!(tau.iter().all(|t| t.is_finite()));
+}

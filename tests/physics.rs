@@ -1,0 +1,252 @@
+//! Physics checks of the Rust core, written independently of the virtual-work formulas:
+//! energies from body positions (finite differences in time), round trips, finite-difference
+//! Jacobians, on random parameters and states (proptest).
+
+use asymbot::{kinematics, Mechanism, Model, Params, RawParams};
+use nalgebra::Vector3;
+use proptest::prelude::*;
+use std::f64::consts::FRAC_PI_4;
+
+/// Random but assemblable parameters, random inertias.
+fn params() -> impl Strategy<Value = Params> {
+    (
+        (0.12..0.3f64, 0.04..0.12f64, 0.12..0.3f64, 0.25..0.45f64, 0.2..0.4f64),
+        (0.05..1.0f64, 0.05..1.0f64, 0.05..1.0f64, 0.05..1.0f64, 0.05..1.0f64, 0.05..1.0f64, 0.0..1.0f64),
+        (0.0..2e-3f64, 0.0..5e-3f64, 0.0..5e-3f64, 1.0..20.0f64),
+    )
+        .prop_filter_map("assemblable", |((ll, l, a1, a2, a5), (m1, m2, m3, m4, m5, m6, load), (i1, i2, i3, g))| {
+            let raw = RawParams {
+                L: ll, l, a1, a2, a4: 0.1, a5, a6: 0.1,
+                m1, m2, m3, m4, m5, m6, M: load, g,
+                I_AC: i1, I_CE: i2, I_par: i3,
+            };
+            Params::new(raw).ok()
+        })
+}
+
+/// A smooth actuator trajectory around the home pose: value, rate, acceleration at t.
+#[derive(Clone, Copy, Debug)]
+struct Traj {
+    amp: [f64; 3],
+    freq: [f64; 3],
+    phase: [f64; 3],
+}
+
+impl Traj {
+    fn at(&self, t: f64) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+        let base = [0.0, FRAC_PI_4, FRAC_PI_4];
+        let f = |k: usize, d: u32| {
+            let (a, w, p) = (self.amp[k], self.freq[k], self.phase[k]);
+            let arg = w * t + p;
+            match d {
+                0 => base[k] + a * arg.sin(),
+                1 => a * w * arg.cos(),
+                _ => -a * w * w * arg.sin(),
+            }
+        };
+        (
+            Vector3::new(f(0, 0), f(1, 0), f(2, 0)),
+            Vector3::new(f(0, 1), f(1, 1), f(2, 1)),
+            Vector3::new(f(0, 2), f(1, 2), f(2, 2)),
+        )
+    }
+}
+
+fn traj() -> impl Strategy<Value = Traj> {
+    ((0.0..0.05f64, 0.0..0.25f64, 0.0..0.25f64), (0.5..10.0f64, 0.5..30.0f64, 0.5..30.0f64), (0.0..6.3f64, 0.0..6.3f64, 0.0..6.3f64))
+        .prop_map(|((a1, a2, a3), (w1, w2, w3), (p1, p2, p3))| Traj { amp: [a1, a2, a3], freq: [w1, w2, w3], phase: [p1, p2, p3] })
+}
+
+/// Positions of the lumped masses at q, with their masses, and the two distal-bar vectors
+/// and the parallelogram angle (for the rotational energies).
+struct Bodies {
+    points: [(f64, Vector3<f64>); 8],
+    r_ce: Vector3<f64>,
+    r_df: Vector3<f64>,
+    theta_h: f64,
+}
+
+fn bodies(p: &Params, q: &Vector3<f64>) -> Option<Bodies> {
+    let x = kinematics::forward_kinematics(p, q).ok()?;
+    let (a1, ll, l) = (p.a1(), p.L(), p.l());
+    let a = Vector3::new(0.0, -ll, 0.0);
+    let b = Vector3::new(0.0, ll, 0.0);
+    let c = Vector3::new(0.0, -ll - a1 * q[1].cos(), a1 * q[1].sin());
+    let d = Vector3::new(0.0, ll + a1 * q[2].cos(), a1 * q[2].sin());
+    let e = x - Vector3::new(0.0, l, 0.0);
+    let f = x + Vector3::new(0.0, l, 0.0);
+    let s = (p.a5().powi(2) - x[1].powi(2)).sqrt();
+    let h = Vector3::new(q[0], 0.0, 0.0);
+    let i = Vector3::new(q[0], x[1], s);
+    Some(Bodies {
+        points: [
+            (p.m1(), (a + c) / 2.0),
+            (p.m1(), (b + d) / 2.0),
+            (p.m2(), (c + e) / 2.0),
+            (p.m2(), (d + f) / 2.0),
+            (p.m3() + p.M(), x),
+            (p.m4(), h),
+            (p.m5(), (h + i) / 2.0),
+            (p.m6(), i),
+        ],
+        r_ce: e - c,
+        r_df: f - d,
+        theta_h: s.atan2(-x[1]),
+    })
+}
+
+/// Five-point central difference of a vector-valued function of time.
+fn ddt<T: std::ops::Sub<Output = T> + std::ops::Mul<f64, Output = T> + std::ops::Add<Output = T> + Copy>(
+    f: impl Fn(f64) -> T,
+    t: f64,
+    h: f64,
+) -> T {
+    (f(t - 2.0 * h) - f(t + 2.0 * h) + (f(t + h) - f(t - h)) * 8.0) * (1.0 / (12.0 * h))
+}
+
+fn potential(p: &Params, q: &Vector3<f64>) -> f64 {
+    // gravity is +g along x3: V = −Σ m g x3
+    bodies(p, q).unwrap().points.iter().map(|(m, r)| -m * p.g() * r[2]).sum()
+}
+
+fn kinetic(p: &Params, model: Model, tr: &Traj, t: f64) -> f64 {
+    const H: f64 = 1e-5;
+    let at = |s: f64| bodies(p, &tr.at(s).0).unwrap();
+    let b0 = at(t);
+    let mut total = 0.0;
+    for k in 0..b0.points.len() {
+        let v = ddt(|s| at(s).points[k].1, t, H);
+        total += 0.5 * b0.points[k].0 * v.norm_squared();
+    }
+    if model == Model::Distributed {
+        let qd = tr.at(t).1;
+        let w_ce = b0.r_ce.cross(&ddt(|s| at(s).r_ce, t, H)) / b0.r_ce.norm_squared();
+        let w_df = b0.r_df.cross(&ddt(|s| at(s).r_df, t, H)) / b0.r_df.norm_squared();
+        let th_d = ddt(|s| at(s).theta_h, t, H);
+        total += 0.5 * p.I_AC() * (qd[1].powi(2) + qd[2].powi(2))
+            + 0.5 * p.I_CE() * (w_ce.norm_squared() + w_df.norm_squared())
+            + 0.5 * p.I_par() * th_d * th_d;
+    }
+    total
+}
+
+#[test]
+fn home_pose_matches_notes() {
+    let m = Mechanism::new(Params::paper());
+    let q = Vector3::new(0.0, FRAC_PI_4, FRAC_PI_4);
+    let x = m.forward_kinematics(&q).unwrap();
+    assert!(x[0].abs() < 1e-15 && x[1].abs() < 1e-15);
+    assert!((x[2] - 0.319510).abs() < 5e-7, "x3 = {}", x[2]);
+    let r = kinematics::constraint_residuals(m.params(), &q, &x);
+    assert!(r.norm() < 1e-15);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn fk_ik_round_trips(p in params(), tr in traj(), t in 0.0..10.0f64) {
+        let m = Mechanism::new(p);
+        let q = tr.at(t).0;
+        let Ok(x) = m.forward_kinematics(&q) else { return Ok(()) };
+        prop_assert!(kinematics::constraint_residuals(&p, &q, &x).norm() < 1e-14);
+        let q2 = m.inverse_kinematics(&x).unwrap();
+        prop_assert!((q2 - q).norm() < 1e-12, "IK(FK(q)) = {q2} != {q}");
+        let x2 = m.forward_kinematics(&q2).unwrap();
+        prop_assert!((x2 - x).norm() < 1e-12);
+    }
+
+    #[test]
+    fn jacobians_and_motion_match_finite_differences(p in params(), tr in traj(), t in 0.0..10.0f64) {
+        let m = Mechanism::new(p);
+        let (q, qd, qdd) = tr.at(t);
+        let Ok((_, xd, xdd)) = m.forward_kinematics_motion(&q, &qd, &qdd) else { return Ok(()) };
+        let fk = |s: f64| m.forward_kinematics(&tr.at(s).0).unwrap();
+        let xd_fd = ddt(fk, t, 1e-5);
+        let xdd_fd = ddt(|s| m.forward_kinematics_motion(&tr.at(s).0, &tr.at(s).1, &tr.at(s).2).unwrap().1, t, 1e-5);
+        let scale = 1.0 + xd.norm();
+        prop_assert!((xd - xd_fd).norm() < 1e-8 * scale, "xd {xd} vs fd {xd_fd}");
+        prop_assert!((xdd - xdd_fd).norm() < 1e-6 * (1.0 + xdd.norm()), "xdd {xdd} vs fd {xdd_fd}");
+        // eq. 2 itself: Jx·ẋ = Jq·q̇
+        let (jx, jq) = m.jacobians(&q).unwrap();
+        prop_assert!((jx * xd - jq * qd).norm() < 1e-12 * (1.0 + (jq * qd).norm()));
+    }
+
+    #[test]
+    fn energy_balance_both_models(p in params(), tr in traj(), t in 0.0..10.0f64) {
+        let m = Mechanism::new(p).with_singular_tol(1e-3).unwrap();
+        let (q, qd, qdd) = tr.at(t);
+        // stay clear of the workspace boundary so that the finite differences are valid
+        if (-0.02..=0.02).any_fail(|dt| m.configuration(&tr.at(t + dt).0).is_err()) { return Ok(()); }
+        for model in [Model::Lumped, Model::Distributed] {
+            let tau = m.inverse_dynamics(model, &q, &qd, &qdd).unwrap();
+            let power = tau.dot(&qd);
+            let energy = |s: f64| kinetic(&p, model, &tr, s) + potential(&p, &tr.at(s).0);
+            let de = ddt(energy, t, 1e-3);
+            // scale: the size of the individual power terms
+            let scale = tau.abs().dot(&qd.abs()) + 1e-3;
+            prop_assert!((power - de).abs() < 1e-5 * scale, "{model:?}: tau.qd = {power}, dE/dt = {de}");
+        }
+    }
+
+    #[test]
+    fn static_equilibrium_is_the_gradient_of_v(p in params(), tr in traj(), t in 0.0..10.0f64) {
+        let m = Mechanism::new(p).with_singular_tol(1e-3).unwrap();
+        let q = tr.at(t).0;
+        let h = 1e-5;
+        for k in 0..3 {
+            let dq = Vector3::ith(k, h);
+            if m.configuration(&(q + 2.0 * dq)).is_err() || m.configuration(&(q - 2.0 * dq)).is_err() { return Ok(()); }
+        }
+        let z = Vector3::zeros();
+        for model in [Model::Lumped, Model::Distributed] {
+            let tau = m.inverse_dynamics(model, &q, &z, &z).unwrap();
+            let grad = Vector3::from_fn(|k, _| {
+                let dq = Vector3::ith(k, h);
+                ddt(|s| potential(&p, &(q + dq * (s / h))), 0.0, h)
+            });
+            prop_assert!((tau - grad).norm() < 1e-7 * (1.0 + grad.norm()), "{model:?}: {tau} vs {grad}");
+        }
+    }
+
+    #[test]
+    fn mass_matrix_spd_and_identity(p in params(), tr in traj(), t in 0.0..10.0f64) {
+        let m = Mechanism::new(p);
+        let (q, qd, qdd) = tr.at(t);
+        for model in [Model::Lumped, Model::Distributed] {
+            let Ok(mm) = m.mass_matrix(model, &q) else { return Ok(()) };
+            prop_assert!((mm - mm.transpose()).norm() < 1e-12 * mm.norm());
+            prop_assert!(mm.symmetric_eigenvalues().min() > 0.0);
+            let tau = m.inverse_dynamics(model, &q, &qd, &qdd).unwrap();
+            let h = m.bias_forces(model, &q, &qd).unwrap();
+            prop_assert!((mm * qdd + h - tau).norm() < 1e-12 * (1.0 + tau.norm()));
+            let back = m.forward_dynamics(model, &q, &qd, &tau).unwrap();
+            prop_assert!((back - qdd).norm() < 1e-9 * (1.0 + qdd.norm()));
+        }
+    }
+
+    #[test]
+    fn zero_inertias_make_distributed_equal_lumped(p in params(), tr in traj(), t in 0.0..10.0f64) {
+        let mut raw = p.raw();
+        raw.I_AC = 0.0;
+        raw.I_CE = 0.0;
+        raw.I_par = 0.0;
+        let m = Mechanism::new(Params::new(raw).unwrap());
+        let (q, qd, qdd) = tr.at(t);
+        let Ok(a) = m.inverse_dynamics(Model::Lumped, &q, &qd, &qdd) else { return Ok(()) };
+        let b = m.inverse_dynamics(Model::Distributed, &q, &qd, &qdd).unwrap();
+        prop_assert_eq!(a, b);
+    }
+}
+
+trait AnyFail {
+    fn any_fail(self, f: impl Fn(f64) -> bool) -> bool;
+}
+
+impl AnyFail for std::ops::RangeInclusive<f64> {
+    /// true if `f` holds at any of 9 points spread over the range
+    fn any_fail(self, f: impl Fn(f64) -> bool) -> bool {
+        let (a, b) = (*self.start(), *self.end());
+        (0..=8).any(|k| f(a + (b - a) * k as f64 / 8.0))
+    }
+}
