@@ -74,10 +74,11 @@ fn rows<'a>(name: &str, a: &'a ArrayIn<'_>) -> PyResult<Rows<'a>> {
             )))
         }
     };
+    // `as_slice` also accepts Fortran order, whose flat order is not row-major
     let data = match a.as_slice() {
-        Ok(s) => Cow::Borrowed(s),
-        // Fortran-ordered or strided input: one contiguous copy
-        Err(_) => Cow::Owned(a.as_array().iter().copied().collect()),
+        Ok(s) if a.is_c_contiguous() => Cow::Borrowed(s),
+        // Fortran-ordered or strided input: one row-major copy
+        _ => Cow::Owned(a.as_array().iter().copied().collect()),
     };
     Ok(Rows { data, batch })
 }

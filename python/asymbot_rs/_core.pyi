@@ -1,0 +1,42 @@
+"""Type stubs of the compiled core (``asymbot_rs._core``).
+
+Shapes: every state argument is one sample of shape (3,) or a batch of shape (N, 3), in any
+memory order; lists, ints and float32 are converted to float64. Outputs are float64 arrays
+shaped like the input: (3,) or (N, 3) vectors, (3, 3) or (N, 3, 3) matrices.
+Units: q = (q1 m, q2 rad, q3 rad) and its rates; x in m; tau = (tau1 N, tau2 N·m, tau3 N·m).
+Errors: subclasses of ValueError from ``asymbot.errors`` (WorkspaceError, SingularityError,
+ParameterError, AsymbotError); in a batch the message starts with "sample i:" and the
+exception has an ``index`` attribute.
+"""
+
+from typing import Any, Literal, Mapping, overload
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+FIELD_NAMES: list[str]
+DEFAULT_SINGULAR_TOL: float
+
+_Array = npt.ArrayLike
+_F64 = npt.NDArray[np.float64]
+_Model = Literal["lumped", "distributed"]
+
+class Mechanism:
+    """Kinematics and dynamics of the 2RSS+PPaP mechanism for one set of parameters."""
+
+    def __new__(cls, params: Any | Mapping[str, float] | None = None, singular_tol: float = ...) -> "Mechanism": ...
+    @property
+    def params(self) -> Any: ...
+    @property
+    def singular_tol(self) -> float: ...
+    @overload
+    def forward_kinematics(self, q: _Array) -> _F64: ...
+    @overload
+    def forward_kinematics(self, q: _Array, qd: _Array, qdd: _Array) -> tuple[_F64, _F64, _F64]: ...
+    def inverse_kinematics(self, x: _Array) -> _F64: ...
+    def jacobians(self, q: _Array) -> tuple[_F64, _F64]: ...
+    def inverse_dynamics(self, q: _Array, qd: _Array, qdd: _Array, model: _Model = "lumped") -> _F64: ...
+    def mass_matrix(self, q: _Array, model: _Model = "lumped") -> _F64: ...
+    def bias_forces(self, q: _Array, qd: _Array, model: _Model = "lumped") -> _F64: ...
+    def forward_dynamics(self, q: _Array, qd: _Array, tau: _Array, model: _Model = "lumped") -> _F64: ...
