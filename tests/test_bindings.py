@@ -193,8 +193,11 @@ def test_concurrent_calls_match_serial() -> None:
     m = asymbot.Mechanism()
     rng = np.random.default_rng(3)
     batches = [random_states(rng, 5000) for _ in range(8)]
-    serial = [m.inverse_dynamics(*b, model="distributed") for b in batches]
+    def run(b: tuple[np.ndarray, np.ndarray, np.ndarray]) -> np.ndarray:
+        return m.inverse_dynamics(b[0], b[1], b[2], model="distributed")
+
+    serial = [run(b) for b in batches]
     with ThreadPoolExecutor(4) as pool:
-        threaded = list(pool.map(lambda b: m.inverse_dynamics(*b, model="distributed"), batches))
+        threaded = list(pool.map(run, batches))
     for s, t in zip(serial, threaded):
         np.testing.assert_array_equal(s, t)

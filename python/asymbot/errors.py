@@ -2,7 +2,12 @@
 
 
 class AsymbotError(ValueError):
-    """Base class of every error asymbot raises on bad input."""
+    """Base class of every error asymbot raises on bad input.
+
+    In a batched call, ``index`` is the index of the first offending sample (else None).
+    """
+
+    index: int | None = None
 
 
 class ParameterError(AsymbotError):

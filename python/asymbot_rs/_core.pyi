@@ -9,7 +9,7 @@ ParameterError, AsymbotError); in a batch the message starts with "sample i:" an
 exception has an ``index`` attribute.
 """
 
-from typing import Any, Literal, Mapping, overload
+from typing import Any, Mapping, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -20,7 +20,7 @@ DEFAULT_SINGULAR_TOL: float
 
 _Array = npt.ArrayLike
 _F64 = npt.NDArray[np.float64]
-_Model = Literal["lumped", "distributed"]
+_Model = str  # "lumped" or "distributed"; anything else raises ValueError
 
 class Mechanism:
     """Kinematics and dynamics of the 2RSS+PPaP mechanism for one set of parameters."""
