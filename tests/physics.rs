@@ -19,6 +19,7 @@ fn params() -> impl Strategy<Value = Params> {
                 L: ll, l, a1, a2, a4: 0.1, a5, a6: 0.1,
                 m1, m2, m3, m4, m5, m6, M: load, g,
                 I_AC: i1, I_CE: i2, I_par: i3,
+                ..RawParams::default()
             };
             Params::new(raw).ok()
         })
@@ -248,5 +249,41 @@ impl AnyFail for std::ops::RangeInclusive<f64> {
     fn any_fail(self, f: impl Fn(f64) -> bool) -> bool {
         let (a, b) = (*self.start(), *self.end());
         (0..=8).any(|k| f(a + (b - a) * k as f64 / 8.0))
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// With actuator friction the power balance gains the dissipated power:
+    /// τ·q̇ = d/dt(T + V) + Σ (fv q̇² + fc q̇ σ(q̇)).
+    #[test]
+    fn power_balance_with_friction(p in params(), tr in traj(), t in 0.0..10.0f64,
+                                   fv in (0.0..2.0f64, 0.0..2.0f64, 0.0..2.0f64),
+                                   fc in (0.0..3.0f64, 0.0..3.0f64, 0.0..3.0f64),
+                                   smooth in proptest::bool::ANY) {
+        let mut raw = p.raw();
+        (raw.fv1, raw.fv2, raw.fv3) = fv;
+        (raw.fc1, raw.fc2, raw.fc3) = fc;
+        raw.v_eps = if smooth { 0.05 } else { 0.0 };
+        let p = Params::new(raw).unwrap();
+        let m = Mechanism::new(p).with_singular_tol(1e-3).unwrap();
+        let (q, qd, qdd) = tr.at(t);
+        if (-0.02..=0.02).any_fail(|dt| m.configuration(&tr.at(t + dt).0).is_err()) { return Ok(()); }
+        let sigma = |v: f64| if smooth { (v / 0.05).tanh() } else { v.signum() };
+        let dissipated = fv.0 * qd[0] * qd[0] + fv.1 * qd[1] * qd[1] + fv.2 * qd[2] * qd[2]
+            + fc.0 * qd[0] * sigma(qd[0]) + fc.1 * qd[1] * sigma(qd[1]) + fc.2 * qd[2] * sigma(qd[2]);
+        prop_assert!(dissipated >= 0.0);
+        for model in [Model::Lumped, Model::Distributed] {
+            let tau = m.inverse_dynamics(model, &q, &qd, &qdd).unwrap();
+            let de = ddt(|s| kinetic(&p, model, &tr, s) + potential(&p, &tr.at(s).0), t, 1e-3);
+            let scale = tau.abs().dot(&qd.abs()) + 1e-3;
+            prop_assert!((tau.dot(&qd) - de - dissipated).abs() < 1e-5 * scale,
+                "{model:?}: tau.qd = {}, dE/dt + P_f = {}", tau.dot(&qd), de + dissipated);
+            // friction does not enter the mass matrix: M q̈ + h = τ still holds
+            let mm = m.mass_matrix(model, &q).unwrap();
+            let h = m.bias_forces(model, &q, &qd).unwrap();
+            prop_assert!((mm * qdd + h - tau).norm() < 1e-12 * (1.0 + tau.norm()));
+        }
     }
 }

@@ -17,6 +17,10 @@ from .errors import ParameterError
 LENGTHS = ("L", "l", "a1", "a2", "a4", "a5", "a6")
 #: Fields that are bar or body masses (finite and > 0).
 MASSES = ("m1", "m2", "m3", "m4", "m5", "m6")
+#: Actuator friction (zero by default): viscous fv1..fv3 [N·s/m, N·m·s/rad], Coulomb
+#: fc1..fc3 [N, N·m], and v_eps [m/s, rad/s], the velocity scale of the smooth Coulomb law
+#: fc·tanh(q̇/v_eps) (0: the exact fc·sign(q̇)). All finite and >= 0.
+FRICTION = ("fv1", "fv2", "fv3", "fc1", "fc2", "fc3", "v_eps")
 #: Rotational inertias of the distributed model (finite and >= 0); ``None`` means a uniform
 #: slender rod: I_AC = m1·a1²/12, I_CE = m2·a2²/12, I_par = m5·a5²/12.
 INERTIAS = ("I_AC", "I_CE", "I_par")
@@ -42,6 +46,10 @@ class Params:
     the bar does not spin about it) and ``I_par`` (sum over the parallelogram bars, about their
     centres, axis ∥ x1) enter only the distributed model. Left as ``None`` they default to
     uniform slender rods and follow their bar's mass and length through ``replace``.
+
+    ``fv1..fv3``, ``fc1..fc3``, ``v_eps``: actuator friction τ_f = fv·q̇ + fc·sign(q̇) (or
+    fc·tanh(q̇/v_eps) when v_eps > 0), added to both models; zero by default (the paper has
+    none).
     """
 
     L: float = 0.2
@@ -62,6 +70,13 @@ class Params:
     I_AC: float = None  # type: ignore[assignment]  # resolved in __post_init__
     I_CE: float = None  # type: ignore[assignment]
     I_par: float = None  # type: ignore[assignment]
+    fv1: float = 0.0
+    fv2: float = 0.0
+    fv3: float = 0.0
+    fc1: float = 0.0
+    fc2: float = 0.0
+    fc3: float = 0.0
+    v_eps: float = 0.0
     _defaulted: frozenset = field(default=frozenset(), repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -128,7 +143,7 @@ def _validate(p: Params) -> None:
     for f in LENGTHS + MASSES:
         if getattr(p, f) <= 0.0:
             raise ParameterError(f"parameter {f} must be > 0, got {getattr(p, f)}")
-    for f in ("M",) + INERTIAS:
+    for f in ("M",) + INERTIAS + FRICTION:
         if getattr(p, f) < 0.0:
             raise ParameterError(f"parameter {f} must be >= 0, got {getattr(p, f)}")
     # The two distal-bar spheres (centres C + (0, l, 0) and D - (0, l, 0)) must be able to meet:

@@ -16,6 +16,7 @@
 //! ```
 
 pub mod batch;
+pub mod control;
 pub mod dynamics;
 pub mod error;
 pub mod kinematics;

@@ -85,6 +85,21 @@ params! {
     I_CE,
     /// Sum over the parallelogram bars of their moments about their centres, axis ∥ x1 [kg·m²].
     I_par,
+    /// Viscous friction of actuator 1 [N·s/m] (zero by default, as in the paper).
+    fv1,
+    /// Viscous friction of actuator 2 [N·m·s/rad].
+    fv2,
+    /// Viscous friction of actuator 3 [N·m·s/rad].
+    fv3,
+    /// Coulomb friction of actuator 1 [N].
+    fc1,
+    /// Coulomb friction of actuator 2 [N·m].
+    fc2,
+    /// Coulomb friction of actuator 3 [N·m].
+    fc3,
+    /// Velocity scale of the smooth Coulomb law fc·tanh(q̇/v_eps) [m/s or rad/s];
+    /// 0 means the exact law fc·sign(q̇) (sign(0) = 0).
+    v_eps,
 }
 
 impl Default for RawParams {
@@ -109,23 +124,31 @@ impl Default for RawParams {
             I_AC: m1 * a1 * a1 / 12.0,
             I_CE: m2 * a2 * a2 / 12.0,
             I_par: m5 * a5 * a5 / 12.0,
+            fv1: 0.0,
+            fv2: 0.0,
+            fv3: 0.0,
+            fc1: 0.0,
+            fc2: 0.0,
+            fc3: 0.0,
+            v_eps: 0.0,
         }
     }
 }
 
 impl Params {
-    /// Validates `raw`: every field finite; lengths and bar masses > 0; `M` and the
-    /// inertias ≥ 0; and a geometry that can be assembled (|L − l| − a1 < a2).
+    /// Validates `raw`: every field finite; lengths and bar masses > 0; `M`, the inertias
+    /// and the friction coefficients ≥ 0; `g` any finite value; and a geometry that can be
+    /// assembled (|L − l| − a1 < a2).
     pub fn new(raw: RawParams) -> Result<Self, Error> {
         for (name, value) in raw.fields() {
             if !value.is_finite() {
                 return Err(Error::InvalidParameter { name, value, requirement: "finite" });
             }
-            let positive = !matches!(name, "M" | "g" | "I_AC" | "I_CE" | "I_par");
-            if positive && value <= 0.0 {
+            let may_be_zero = matches!(name, "M" | "I_AC" | "I_CE" | "I_par" | "v_eps") || name.starts_with('f');
+            if name != "g" && !may_be_zero && value <= 0.0 {
                 return Err(Error::InvalidParameter { name, value, requirement: "> 0" });
             }
-            if matches!(name, "M" | "I_AC" | "I_CE" | "I_par") && value < 0.0 {
+            if may_be_zero && value < 0.0 {
                 return Err(Error::InvalidParameter { name, value, requirement: ">= 0" });
             }
         }
@@ -145,6 +168,18 @@ impl Params {
     /// The raw values, e.g. to change some and validate again.
     pub fn raw(&self) -> RawParams {
         self.raw
+    }
+
+    /// Actuator friction at rates q̇: fv∘q̇ + fc∘sign(q̇), or fc∘tanh(q̇/v_eps) when
+    /// v_eps > 0 [N, N·m, N·m]. Not in the paper (its named refinement); zero by default.
+    pub fn friction(&self, qd: &nalgebra::Vector3<f64>) -> nalgebra::Vector3<f64> {
+        let r = &self.raw;
+        let coulomb = |v: f64| if r.v_eps > 0.0 { (v / r.v_eps).tanh() } else if v == 0.0 { 0.0 } else { v.signum() };
+        nalgebra::Vector3::new(
+            r.fv1 * qd[0] + r.fc1 * coulomb(qd[0]),
+            r.fv2 * qd[1] + r.fc2 * coulomb(qd[1]),
+            r.fv3 * qd[2] + r.fc3 * coulomb(qd[2]),
+        )
     }
 }
 

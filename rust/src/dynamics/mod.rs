@@ -47,7 +47,7 @@ pub(crate) struct Forces {
 }
 
 /// Actuator forces τ = [τ1 N, τ2 N·m, τ3 N·m] for the motion (q̇, q̈) at configuration `c`
-/// (eq. 6: τ = −f).
+/// (eq. 6: τ = −f), plus the actuator friction of [`Params::friction`] (zero by default).
 pub fn inverse_dynamics(
     p: &Params,
     model: Model,
@@ -56,7 +56,7 @@ pub fn inverse_dynamics(
     qdd: &Vector3<f64>,
 ) -> Vector3<f64> {
     let m = c.motion(p, qd, qdd);
-    forces_to_tau(c, &forces(p, model, c, &m, qd, qdd))
+    forces_to_tau(c, &forces(p, model, c, &m, qd, qdd)) + p.friction(qd)
 }
 
 fn forces(p: &Params, model: Model, c: &Configuration, m: &Motion, qd: &Vector3<f64>, qdd: &Vector3<f64>) -> Forces {
