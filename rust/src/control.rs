@@ -129,3 +129,29 @@ pub fn track(
     }
     Ok(())
 }
+
+/// Open-loop simulation under a torque sequence (row-major 3N, each held over one step):
+/// writes the N + 1 states from `start` on (q, q̇: 3(N + 1) each) and their eq. 1 residuals.
+pub fn simulate(
+    plant: &Mechanism,
+    model: Model,
+    start: PlantState,
+    dt: f64,
+    tau: &[f64],
+    [q_out, qd_out]: [&mut [f64]; 2],
+    residual_out: &mut [f64],
+) -> Result<(), BatchError> {
+    let n = tau.len() / 3;
+    assert!(q_out.len() == 3 * (n + 1) && qd_out.len() == 3 * (n + 1) && residual_out.len() == n + 1);
+    let mut s = start;
+    for i in 0..=n {
+        q_out[3 * i..3 * i + 3].copy_from_slice(s.q.as_slice());
+        qd_out[3 * i..3 * i + 3].copy_from_slice(s.qd.as_slice());
+        residual_out[i] = s.residual(plant);
+        if i < n {
+            let t = Vector3::new(tau[3 * i], tau[3 * i + 1], tau[3 * i + 2]);
+            s = rk4_step(plant, model, &s, &t, dt).map_err(|error| BatchError { index: i, error })?;
+        }
+    }
+    Ok(())
+}

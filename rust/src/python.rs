@@ -9,6 +9,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple, PyType};
 
+use crate::control::{self, ComputedTorque, PlantState};
 use crate::error::{BatchError, Error};
 use crate::params::{RawParams, FIELD_NAMES};
 use crate::{Mechanism, Model, Params};
@@ -193,6 +194,33 @@ impl PyMechanism {
         Ok(format!("Mechanism({}, singular_tol={:e})", self.params.bind(py).repr()?, self.inner.singular_tol()))
     }
 
+    /// simulate(q0, qd0, tau, dt, model="lumped") -> (q, qd, residual): the plant under the
+    /// torque sequence tau (N, 3), each row held over one step of dt [s] (RK4). Returns the
+    /// N + 1 states from (q0, qd0) on, (N + 1, 3) each, and the eq. 1 residual of the
+    /// end-effector position integrated alongside, (N + 1,) [m²].
+    #[pyo3(signature = (q0, qd0, tau, dt, model = "lumped"))]
+    fn simulate<'py>(
+        &self,
+        py: Python<'py>,
+        q0: ArrayIn<'py>,
+        qd0: ArrayIn<'py>,
+        tau: ArrayIn<'py>,
+        dt: f64,
+        model: &str,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let (m, model) = (self.inner, parse_model(model)?);
+        let start = start_state(py, &m, vec3("q0", &q0)?, vec3("qd0", &qd0)?)?;
+        let tau = rows("tau", &tau)?;
+        let n = tau.batch.ok_or_else(|| PyValueError::new_err("tau must have shape (N, 3)"))?;
+        let (q, qd, res) = (output(py, Some(n + 1), &[3]), output(py, Some(n + 1), &[3]), output(py, Some(n + 1), &[]));
+        {
+            let (mut a, mut b, mut c) = (q.readwrite(), qd.readwrite(), res.readwrite());
+            let (a, b, c) = (a.as_slice_mut()?, b.as_slice_mut()?, c.as_slice_mut()?);
+            run(py, n + 1, || control::simulate(&m, model, start, dt, &tau.data, [a, b], c))?;
+        }
+        PyTuple::new(py, [q, qd, res])
+    }
+
     /// forward_kinematics(q) -> x; forward_kinematics(q, qd, qdd) -> (x, xd, xdd).
     #[pyo3(signature = (q, qd = None, qdd = None))]
     fn forward_kinematics<'py>(
@@ -330,10 +358,136 @@ impl PyMechanism {
     }
 }
 
+fn vec3(name: &str, a: &ArrayIn<'_>) -> PyResult<nalgebra::Vector3<f64>> {
+    let r = rows(name, a)?;
+    if r.batch.is_some() {
+        return Err(PyValueError::new_err(format!("{name} must have shape (3,)")));
+    }
+    Ok(nalgebra::Vector3::new(r.data[0], r.data[1], r.data[2]))
+}
+
+/// A gain given as a scalar (same on every joint) or a (3,) array.
+fn gains(py: Python<'_>, name: &str, g: &Bound<'_, PyAny>) -> PyResult<nalgebra::Vector3<f64>> {
+    if let Ok(v) = g.extract::<f64>() {
+        return Ok(nalgebra::Vector3::repeat(v));
+    }
+    let _ = py;
+    vec3(name, &g.extract::<ArrayIn<'_>>()?)
+}
+
+fn start_state(py: Python<'_>, m: &Mechanism, q0: nalgebra::Vector3<f64>, qd0: nalgebra::Vector3<f64>) -> PyResult<PlantState> {
+    PlantState::new(m, q0, qd0).map_err(|e| to_pyerr(py, &e, None))
+}
+
+/// Computed-torque controller tau = M(q)(qdd_d + Kd·ė + Kp·e) + h(q, qd), e = q_d − q,
+/// built on `mechanism` and its mass `model`. Gains are scalars or (3,) arrays; the default
+/// is critically damped at 20 Hz (Kp = ω², Kd = 2ω, ω = 2π·20 rad/s).
+#[pyclass(name = "ComputedTorque", module = "asymbot_rs", frozen)]
+struct PyComputedTorque {
+    inner: ComputedTorque,
+}
+
+#[pymethods]
+impl PyComputedTorque {
+    #[new]
+    #[pyo3(signature = (mechanism, model = "lumped", kp = None, kd = None))]
+    fn new(
+        py: Python<'_>,
+        mechanism: PyRef<'_, PyMechanism>,
+        model: &str,
+        kp: Option<Bound<'_, PyAny>>,
+        kd: Option<Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let mut inner = ComputedTorque::critically_damped(mechanism.inner, parse_model(model)?, 2.0 * std::f64::consts::PI * 20.0);
+        if let Some(kp) = kp {
+            inner.kp = gains(py, "kp", &kp)?;
+        }
+        if let Some(kd) = kd {
+            inner.kd = gains(py, "kd", &kd)?;
+        }
+        Ok(PyComputedTorque { inner })
+    }
+
+    /// Proportional gains (3,) [1/s²].
+    #[getter]
+    fn kp(&self) -> [f64; 3] {
+        self.inner.kp.into()
+    }
+
+    /// Derivative gains (3,) [1/s].
+    #[getter]
+    fn kd(&self) -> [f64; 3] {
+        self.inner.kd.into()
+    }
+
+    /// step(q, qd, q_des, qd_des, qdd_des) -> tau (3,): one control step (no allocation in Rust).
+    fn step<'py>(
+        &self,
+        py: Python<'py>,
+        q: ArrayIn<'py>,
+        qd: ArrayIn<'py>,
+        q_des: ArrayIn<'py>,
+        qd_des: ArrayIn<'py>,
+        qdd_des: ArrayIn<'py>,
+    ) -> PyResult<Bound<'py, PyArray<f64, IxDyn>>> {
+        let tau = self
+            .inner
+            .step(&vec3("q", &q)?, &vec3("qd", &qd)?, &vec3("q_des", &q_des)?, &vec3("qd_des", &qd_des)?, &vec3("qdd_des", &qdd_des)?)
+            .map_err(|e| to_pyerr(py, &e, None))?;
+        let out = output(py, None, &[3]);
+        out.readwrite().as_slice_mut()?.copy_from_slice(tau.as_slice());
+        Ok(out)
+    }
+
+    /// track(plant, q_des, qd_des, qdd_des, dt, plant_model="distributed", q0=None, qd0=None)
+    /// -> (q, qd, tau, residual): closed loop over the reference (N, 3) sampled every dt [s];
+    /// the plant (a Mechanism, integrated by RK4 under zero-order hold) starts at (q0, qd0),
+    /// by default the reference's first sample. Returns the plant's q, qd and the commands
+    /// tau, (N, 3) each, and the eq. 1 drift (N,) [m²].
+    #[pyo3(signature = (plant, q_des, qd_des, qdd_des, dt, plant_model = "distributed", q0 = None, qd0 = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn track<'py>(
+        &self,
+        py: Python<'py>,
+        plant: PyRef<'py, PyMechanism>,
+        q_des: ArrayIn<'py>,
+        qd_des: ArrayIn<'py>,
+        qdd_des: ArrayIn<'py>,
+        dt: f64,
+        plant_model: &str,
+        q0: Option<ArrayIn<'py>>,
+        qd0: Option<ArrayIn<'py>>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let (ctrl, pm, plant_model) = (self.inner, plant.inner, parse_model(plant_model)?);
+        let (qr, qdr, qddr) = (rows("q_des", &q_des)?, rows("qd_des", &qd_des)?, rows("qdd_des", &qdd_des)?);
+        same_shape(&["q_des", "qd_des", "qdd_des"], &[&qr, &qdr, &qddr])?;
+        let n = qr.batch.ok_or_else(|| PyValueError::new_err("q_des must have shape (N, 3)"))?;
+        if n == 0 {
+            return Err(PyValueError::new_err("the reference is empty"));
+        }
+        let first = |r: &Rows<'_>| nalgebra::Vector3::new(r.data[0], r.data[1], r.data[2]);
+        let q0 = match q0 { Some(a) => vec3("q0", &a)?, None => first(&qr) };
+        let qd0 = match qd0 { Some(a) => vec3("qd0", &a)?, None => first(&qdr) };
+        let start = start_state(py, &pm, q0, qd0)?;
+        let outs = [0, 1, 2].map(|_| output(py, Some(n), &[3]));
+        let res = output(py, Some(n), &[]);
+        {
+            let mut w = outs.each_ref().map(|o| o.readwrite());
+            let mut rw = res.readwrite();
+            let [a, b, c] = &mut w;
+            let (a, b, c, r) = (a.as_slice_mut()?, b.as_slice_mut()?, c.as_slice_mut()?, rw.as_slice_mut()?);
+            run(py, n, || control::track(&ctrl, &pm, plant_model, start, dt, [&qr.data, &qdr.data, &qddr.data], [a, b, c], r))?;
+        }
+        let [a, b, c] = outs;
+        PyTuple::new(py, [a, b, c, res])
+    }
+}
+
 /// The compiled core of asymbot.
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyMechanism>()?;
+    m.add_class::<PyComputedTorque>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("FIELD_NAMES", FIELD_NAMES.to_vec())?;
     m.add("DEFAULT_SINGULAR_TOL", crate::kinematics::DEFAULT_SINGULAR_TOL)?;

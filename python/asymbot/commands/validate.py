@@ -1,0 +1,60 @@
+"""``asymbot validate``: cross-check both mass models against Pinocchio (as the paper did with
+ADAMS) over the paper's simulations 1 and 2 and random parameter sets and states."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+
+#: relative error the closed form must stay within
+TOLERANCE = 1e-9
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "validate",
+        help="cross-check the inverse dynamics against Pinocchio",
+        description="Compare the actuator efforts of both mass models with an independent "
+        "Pinocchio multibody model (open tree + loop-closure constraints) over the paper's "
+        "simulations 1 and 2 (sampled every 10 ms) and random parameter sets and states. "
+        "Relative error per sample: max over the actuators of |tau - tau_pin| / max|tau_pin|. "
+        "Exit code 1 if an error exceeds 1e-9. Needs Pinocchio: pip install 'asymbot[validate]'.",
+    )
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument(
+        "--samples",
+        type=int,
+        default=1000,
+        metavar="N",
+        help="random parameter sets and states, on top of the 602 simulation samples (default 1000)",
+    )
+    parser.add_argument("--seed", type=int, default=0, metavar="S", help="random seed (default 0)")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from .. import validate
+
+    if args.samples < 0:
+        print("asymbot validate: error: --samples must be >= 0", file=sys.stderr)
+        return 2
+    start = time.perf_counter()
+    try:
+        result = validate.run_validation(samples=args.samples, seed=args.seed)
+    except ImportError as exc:
+        print(f"asymbot validate: error: {exc}", file=sys.stderr)
+        return 2
+    elapsed = time.perf_counter() - start
+    ok = all(result[m]["max_rel_err"] <= TOLERANCE for m in validate.MODELS)
+    if args.json:
+        print(json.dumps(result))
+    else:
+        print(f"engine:   {result['engine']}")
+        print(f"compared: {validate.ours_name()}")
+        for m in validate.MODELS:
+            r = result[m]
+            print(f"{m:<12} max relative error {r['max_rel_err']:.3e} over {r['samples']} samples")
+        print(f"{'OK' if ok else 'FAILED'} (tolerance {TOLERANCE:g}, {elapsed:.1f} s)")
+    return 0 if ok else 1
