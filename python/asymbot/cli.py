@@ -9,7 +9,7 @@ import importlib
 import sys
 
 #: subcommand modules, imported lazily so that ``asymbot --help`` stays fast
-SUBCOMMANDS = ("asymbot.commands.torques", "asymbot.commands.validate")
+SUBCOMMANDS = ("asymbot.commands.torques", "asymbot.commands.validate", "asymbot.commands.reproduce")
 
 
 def build_parser() -> argparse.ArgumentParser:

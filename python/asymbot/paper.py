@@ -1,0 +1,201 @@
+"""The paper's two simulations (section 4, eq. 16–18) and the numbers it reports.
+
+The actuated joints follow
+
+    q1(t) = K1 sin(k1 t),   q2(t) = π/4 + K2 sin(k2 t),   q3(t) = π/4 + K3 sin(k3 t)
+
+with K1 = 0.1 m and K2 = K3 = π/12 rad; simulation 1 uses k = (2, 5, 5) rad/s for 5 s and
+simulation 2 k = (10, 25, 35) rad/s for 1 s (Table 1 for everything else). Joint velocities and
+accelerations are the analytic derivatives; the end-effector motion and both torque models come
+from the engine returned by :func:`_engine`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+import numpy as np
+
+from .params import Params
+
+#: Amplitudes of eq. 16–18: K1 in m, K2 and K3 in rad.
+AMPLITUDES = (0.1, math.pi / 12.0, math.pi / 12.0)
+#: Offsets of eq. 16–18 (q1 in m, q2 and q3 in rad).
+OFFSETS = (0.0, math.pi / 4.0, math.pi / 4.0)
+
+
+@dataclass(frozen=True)
+class SimulationSpec:
+    """Angular frequencies ``k`` (rad/s) and duration (s) of one of the paper's simulations."""
+
+    number: int
+    k: tuple[float, float, float]
+    duration: float
+
+
+#: The paper's simulations, by number.
+SIMULATIONS: Mapping[int, SimulationSpec] = {
+    1: SimulationSpec(1, (2.0, 5.0, 5.0), 5.0),
+    2: SimulationSpec(2, (10.0, 25.0, 35.0), 1.0),
+}
+
+#: What the paper reports (NOTES.md): peak end-effector speed (m/s) and acceleration (m/s²),
+#: relative error of the closed form against ADAMS on [0.1 s, end], relative difference between
+#: the lumped and distributed models, and the cost per sample (s) of its Scilab implementation.
+PAPER_REPORTS: Mapping[str, Any] = {
+    "sim1": {"peak_speed": 0.6, "peak_accel": 3.9},
+    "sim2": {"peak_speed": 2.9, "peak_accel": 97.5},
+    "adams_max_rel_err": {"lumped": 1e-3, "distributed": 2e-2},
+    "lumped_vs_distributed_max_rel": 0.05,
+    "cost_per_sample": {"lumped": 6.2e-6, "distributed": 703e-6},
+    "machine": "AMD Sempron 1.8 GHz, 1 GB RAM, Scilab",
+    "relative_error_window": (0.1, None),  # [0.1 s, end of the simulation]
+}
+
+
+class _ReferenceEngine:
+    """The numpy reference with ``p`` bound: the same methods as ``asymbot.Mechanism``."""
+
+    def __init__(self, p: Params) -> None:
+        from . import reference
+
+        self._ref = reference
+        self.params = p
+
+    def forward_kinematics(self, q, qd=None, qdd=None):
+        if qd is None and qdd is None:
+            return self._ref.forward_kinematics(self.params, q)
+        return self._ref.forward_kinematics(self.params, q, qd, qdd)
+
+    def inverse_kinematics(self, x):
+        return self._ref.inverse_kinematics(self.params, x)
+
+    def jacobians(self, q):
+        return self._ref.jacobians(self.params, q)
+
+    def inverse_dynamics(self, q, qd, qdd, model="lumped"):
+        return self._ref.inverse_dynamics(self.params, q, qd, qdd, model=model)
+
+
+def _engine(p: Params):
+    """The kinematics/dynamics engine for ``p``: the Rust core, else the numpy reference.
+
+    Once the compiled core is always present this becomes ``return Mechanism(p)``.
+    """
+    try:
+        from .mechanism import Mechanism
+    except ImportError:
+        return _ReferenceEngine(p)
+    return Mechanism(p)
+
+
+def engine_name(engine: Any) -> str:
+    """``"rust"`` for the compiled core, ``"numpy reference"`` for the fallback."""
+    return "numpy reference" if isinstance(engine, _ReferenceEngine) else "rust"
+
+
+def joint_trajectory(
+    t: np.ndarray, k: tuple[float, float, float]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """q, q̇, q̈ of eq. 16–18 at times ``t`` (s) for angular frequencies ``k`` (rad/s); each (N, 3)."""
+    t = np.asarray(t, dtype=float)[:, None]
+    K = np.asarray(AMPLITUDES)
+    k_ = np.asarray(k, dtype=float)
+    phase = k_ * t
+    q = np.asarray(OFFSETS) + K * np.sin(phase)
+    qd = K * k_ * np.cos(phase)
+    qdd = -K * k_ * k_ * np.sin(phase)
+    return q, qd, qdd
+
+
+def time_grid(duration: float, dt: float) -> np.ndarray:
+    """0, dt, 2 dt, …, duration (both end points included); ``duration/dt`` must be whole."""
+    if not (math.isfinite(dt) and dt > 0.0):
+        raise ValueError(f"time step must be finite and > 0, got {dt}")
+    steps = duration / dt
+    n = round(steps)
+    if n < 1 or abs(steps - n) > 1e-9 * max(1.0, steps):
+        raise ValueError(f"time step {dt} s does not divide the duration {duration} s")
+    return np.linspace(0.0, duration, n + 1)
+
+
+@dataclass(frozen=True, eq=False)
+class Simulation:
+    """One simulation sampled on ``t`` (N,): joints q, q̇, q̈ (N, 3; m and rad), end effector
+    x, ẋ, ẍ (N, 3; m, m/s, m/s²) and actuator efforts τ (N, 3; N for τ1, N·m for τ2 and τ3) of
+    both mass models."""
+
+    number: int
+    params: Params
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    x: np.ndarray
+    xd: np.ndarray
+    xdd: np.ndarray
+    tau_lumped: np.ndarray
+    tau_distributed: np.ndarray
+
+    def tau(self, model: str) -> np.ndarray:
+        """The torques of ``model`` ("lumped" or "distributed")."""
+        if model == "lumped":
+            return self.tau_lumped
+        if model == "distributed":
+            return self.tau_distributed
+        raise ValueError(f"unknown model {model!r} (expected 'lumped' or 'distributed')")
+
+    @property
+    def speed(self) -> np.ndarray:
+        """|ẋ| (m/s), (N,)."""
+        return np.linalg.norm(self.xd, axis=1)
+
+    @property
+    def accel(self) -> np.ndarray:
+        """|ẍ| (m/s²), (N,)."""
+        return np.linalg.norm(self.xdd, axis=1)
+
+
+def simulation(n: int, params: Params | None = None, dt: float = 1e-3) -> Simulation:
+    """Run the paper's simulation ``n`` (1 or 2) with ``params`` (Table 1 if ``None``).
+
+    Samples every ``dt`` seconds from 0 to the end, both included (5001 samples for simulation 1
+    at the default 1 ms).
+    """
+    try:
+        spec = SIMULATIONS[int(n)]
+    except (KeyError, TypeError, ValueError):
+        raise ValueError(f"unknown simulation {n!r} (expected 1 or 2)") from None
+    p = Params.paper() if params is None else params
+    t = time_grid(spec.duration, dt)
+    q, qd, qdd = joint_trajectory(t, spec.k)
+    eng = _engine(p)
+    x, xd, xdd = (np.asarray(a) for a in eng.forward_kinematics(q, qd, qdd))
+    tau_l = np.asarray(eng.inverse_dynamics(q, qd, qdd, model="lumped"))
+    tau_d = np.asarray(eng.inverse_dynamics(q, qd, qdd, model="distributed"))
+    arrays = (t, q, qd, qdd, x, xd, xdd, tau_l, tau_d)
+    for a in arrays:
+        a.setflags(write=False)
+    return Simulation(spec.number, p, *arrays)
+
+
+def relative_difference(a: np.ndarray, b: np.ndarray, t: np.ndarray, t_from: float = 0.1) -> np.ndarray:
+    """Per column, max |a − b| over t ≥ ``t_from`` divided by max |b| over the same samples."""
+    sel = np.asarray(t) >= t_from - 1e-12
+    num = np.max(np.abs(a[sel] - b[sel]), axis=0)
+    den = np.max(np.abs(b[sel]), axis=0)
+    return num / den
+
+
+def summarize(sim: Simulation) -> dict[str, Any]:
+    """Peak |ẋ| and |ẍ| over the whole interval and the lumped-vs-distributed relative
+    difference r_i (see :func:`relative_difference`) of ``sim``."""
+    return {
+        "peak_speed": float(sim.speed.max()),
+        "peak_accel": float(sim.accel.max()),
+        "lumped_vs_distributed_max_rel": [
+            float(v) for v in relative_difference(sim.tau_lumped, sim.tau_distributed, sim.t)
+        ],
+    }
