@@ -44,6 +44,11 @@ pub enum Error {
         /// the value
         value: f64,
     },
+    /// A result overflowed (finite but extreme inputs, e.g. rates of 1e200).
+    NonFiniteResult {
+        /// what was being computed
+        quantity: &'static str,
+    },
     /// Eq. 1 has no real solution: the configuration is outside the workspace.
     /// `excess` > 0 says by how much [m²] the squared reach falls short.
     OutOfWorkspace {
@@ -75,6 +80,9 @@ impl fmt::Display for Error {
             ),
             Error::NonFinite { argument, component, value } => {
                 write!(f, "{argument}[{component}] = {value} is not finite")
+            }
+            Error::NonFiniteResult { quantity } => {
+                write!(f, "{quantity} is not finite: the inputs are too large for double precision")
             }
             Error::OutOfWorkspace { limb, excess } => match limb {
                 Limb::Central => write!(

@@ -23,6 +23,15 @@ fn finite(argument: &'static str, v: &Vector3<f64>) -> Result<(), Error> {
     }
 }
 
+/// Refuses a non-finite result (overflow from huge but finite inputs).
+fn checked<T: AsRef<[f64]>>(quantity: &'static str, v: T) -> Result<T, Error> {
+    if v.as_ref().iter().all(|c| c.is_finite()) {
+        Ok(v)
+    } else {
+        Err(Error::NonFiniteResult { quantity })
+    }
+}
+
 impl Mechanism {
     /// A mechanism with the default singularity threshold
     /// ([`DEFAULT_SINGULAR_TOL`] on |det Jx|/a2² and on sin θ_H of the parallelogram).
@@ -71,7 +80,7 @@ impl Mechanism {
         finite("qd", qd)?;
         finite("qdd", qdd)?;
         let m = c.motion(&self.params, qd, qdd);
-        Ok((c.x, m.xd, m.xdd))
+        Ok((c.x, checked("xd", m.xd)?, checked("xdd", m.xdd)?))
     }
 
     /// Inverse kinematics q(x) on the branch of the home pose.
@@ -97,7 +106,7 @@ impl Mechanism {
         let c = self.configuration(q)?;
         finite("qd", qd)?;
         finite("qdd", qdd)?;
-        Ok(dynamics::inverse_dynamics(&self.params, model, &c, qd, qdd))
+        checked("tau", dynamics::inverse_dynamics(&self.params, model, &c, qd, qdd))
     }
 
     /// Joint-space mass matrix M(q) (SPD; units mix kg, kg·m, kg·m²).
@@ -109,7 +118,7 @@ impl Mechanism {
     pub fn bias_forces(&self, model: Model, q: &Vector3<f64>, qd: &Vector3<f64>) -> Result<Vector3<f64>, Error> {
         let c = self.configuration(q)?;
         finite("qd", qd)?;
-        Ok(dynamics::bias_forces(&self.params, model, &c, qd))
+        checked("h", dynamics::bias_forces(&self.params, model, &c, qd))
     }
 
     /// Forward dynamics q̈ = M⁻¹(τ − h).
@@ -123,6 +132,6 @@ impl Mechanism {
         let c = self.configuration(q)?;
         finite("qd", qd)?;
         finite("tau", tau)?;
-        dynamics::forward_dynamics(&self.params, model, &c, qd, tau)
+        checked("qdd", dynamics::forward_dynamics(&self.params, model, &c, qd, tau)?)
     }
 }
