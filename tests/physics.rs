@@ -140,6 +140,12 @@ fn home_pose_matches_notes() {
     assert!((x[2] - 0.319510).abs() < 5e-7, "x3 = {}", x[2]);
     let r = kinematics::constraint_residuals(m.params(), &q, &x);
     assert!(r.norm() < 1e-15);
+    // the other root of eq. 1 for the same q (platform above the line of the elbows) solves
+    // eq. 1 too, but is not reachable in the working mode
+    let centre_x3 = 0.2 * FRAC_PI_4.sin();
+    let other = Vector3::new(0.0, 0.0, 2.0 * centre_x3 - x[2]);
+    assert!(kinematics::constraint_residuals(m.params(), &q, &other).norm() < 1e-15);
+    assert!(matches!(m.inverse_kinematics(&other), Err(asymbot::Error::OtherAssemblyMode { .. })));
 }
 
 proptest! {
@@ -183,7 +189,7 @@ proptest! {
             let tau = m.inverse_dynamics(model, &q, &qd, &qdd).unwrap();
             let power = tau.dot(&qd);
             let energy = |s: f64| kinetic(&p, model, &tr, s) + potential(&p, &tr.at(s).0);
-            let de = ddt(energy, t, 1e-3);
+            let de = ddt(energy, t, 2.5e-4);
             // scale: the size of the individual power terms
             let scale = tau.abs().dot(&qd.abs()) + 1e-3;
             prop_assert!((power - de).abs() < 1e-5 * scale, "{model:?}: tau.qd = {power}, dE/dt = {de}");
@@ -276,7 +282,7 @@ proptest! {
         prop_assert!(dissipated >= 0.0);
         for model in [Model::Lumped, Model::Distributed] {
             let tau = m.inverse_dynamics(model, &q, &qd, &qdd).unwrap();
-            let de = ddt(|s| kinetic(&p, model, &tr, s) + potential(&p, &tr.at(s).0), t, 1e-3);
+            let de = ddt(|s| kinetic(&p, model, &tr, s) + potential(&p, &tr.at(s).0), t, 2.5e-4);
             let scale = tau.abs().dot(&qd.abs()) + 1e-3;
             prop_assert!((tau.dot(&qd) - de - dissipated).abs() < 1e-5 * scale,
                 "{model:?}: tau.qd = {}, dE/dt + P_f = {}", tau.dot(&qd), de + dissipated);

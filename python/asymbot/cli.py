@@ -9,7 +9,12 @@ import importlib
 import sys
 
 #: subcommand modules, imported lazily so that ``asymbot --help`` stays fast
-SUBCOMMANDS = ("asymbot.commands.torques", "asymbot.commands.validate", "asymbot.commands.reproduce")
+SUBCOMMANDS = (
+    "asymbot.commands.torques",
+    "asymbot.commands.validate",
+    "asymbot.commands.reproduce",
+    "asymbot.commands.control",
+)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -57,6 +57,13 @@ pub enum Error {
         /// shortfall of the squared reach [m²] (or of |x2| against a5 for the parallelogram [m])
         excess: f64,
     },
+    /// Inverse kinematics found joint angles, but they assemble the mechanism in the other
+    /// mode (platform above the crossing of the distal bars): x is not reachable in the
+    /// working mode. `distance` is |FK(IK(x)) − x| [m].
+    OtherAssemblyMode {
+        /// distance between x and the working-mode platform position of the angles found [m]
+        distance: f64,
+    },
     /// A Jacobian is singular or too close to it: `|value| < tol`.
     Singular {
         /// "det Jx / a2^2", "det Jq" or "parallelogram sin(theta_H)"
@@ -99,6 +106,10 @@ impl fmt::Display for Error {
                     }
                 ),
             },
+            Error::OtherAssemblyMode { distance } => write!(
+                f,
+                "outside the workspace: x is reachable only in the other assembly mode (working-mode pose is {distance} m away)"
+            ),
             Error::Singular { quantity, value, tol } => {
                 write!(f, "singular configuration: |{quantity}| = {:e} < tol = {tol:e}", value.abs())
             }

@@ -83,7 +83,14 @@ pub fn inverse_kinematics(p: &Params, x: &Vector3<f64>) -> Result<Vector3<f64>, 
         }
         Ok(ratio.acos() - beta.atan2(alpha))
     };
-    Ok(Vector3::new(x[0], limb(x[1] + dl, Limb::Left)?, limb(-x[1] + dl, Limb::Right)?))
+    let q = Vector3::new(x[0], limb(x[1] + dl, Limb::Left)?, limb(-x[1] + dl, Limb::Right)?);
+    // eq. 1 holds for q and x, but x may be the other (smaller-x3) root of the forward
+    // kinematics of q: then x is not reachable in the working mode
+    let distance = forward_kinematics(p, &q).map_or(f64::INFINITY, |back| (back - x).norm());
+    if !(distance <= 1e-9 * (1.0 + x.norm())) {
+        return Err(Error::OtherAssemblyMode { distance });
+    }
+    Ok(q)
 }
 
 /// Eq. 2: Jx and Jq at (q, x), with J_q33 corrected (NOTES.md erratum 2: the paper prints
@@ -113,6 +120,8 @@ pub struct Configuration {
     pub jq: Vector3<f64>,
     /// det Jx [m²]
     pub det_jx: f64,
+    /// Jx⁻¹, in closed form
+    pub jx_inv: Matrix3<f64>,
     /// J_xq = Jx⁻¹ Jq (eq. 5a), in closed form
     pub jxq: Matrix3<f64>,
     /// s = √(a5² − x2²) [m]: height of the parallelogram (eq. 5f)
@@ -124,12 +133,13 @@ impl Configuration {
     /// inside the workspace, |det Jx|/a2² ≥ `singular_tol`, and the parallelogram not
     /// flat (|x2| < a5 with sin θ_H = s/a5 ≥ `singular_tol`).
     pub fn new(p: &Params, q: &Vector3<f64>, singular_tol: f64) -> Result<Self, Error> {
-        let x = forward_kinematics(p, q)?;
+        let (sc2, sc3) = (q[1].sin_cos(), q[2].sin_cos());
+        let x = fk_from_trig(p, q[0], sc2.0, sc2.1, sc3.0, sc3.1)?;
         let a5 = p.a5();
         if x[1].abs() >= a5 {
             return Err(Error::OutOfWorkspace { limb: Limb::Central, excess: x[1].abs() - a5 });
         }
-        let c = Self::assemble(p, q, &x);
+        let c = Self::from_trig(p, q, &x, sc2, sc3);
         let rel = c.det_jx / (p.a2() * p.a2());
         if !(rel.abs() >= singular_tol) {
             return Err(Error::Singular { quantity: "det Jx / a2^2", value: rel, tol: singular_tol });
@@ -142,18 +152,22 @@ impl Configuration {
 
     /// The position-level quantities at a given (q, x), without checks.
     pub fn assemble(p: &Params, q: &Vector3<f64>, x: &Vector3<f64>) -> Self {
+        Self::from_trig(p, q, x, q[1].sin_cos(), q[2].sin_cos())
+    }
+
+    fn from_trig(p: &Params, q: &Vector3<f64>, x: &Vector3<f64>, sc2: (f64, f64), sc3: (f64, f64)) -> Self {
         let (a1, dl) = (p.a1(), p.L() - p.l());
-        let sc2 = q[1].sin_cos();
-        let sc3 = q[2].sin_cos();
         let (s2, c2) = sc2;
         let (s3, c3) = sc3;
         let u = Vector3::new(x[0], x[1] + dl + a1 * c2, x[2] - a1 * s2);
         let w = Vector3::new(x[0], x[1] - dl - a1 * c3, x[2] - a1 * s3);
         let jq = Vector3::new(1.0, a1 * (u[1] * s2 + u[2] * c2), a1 * (-w[1] * s3 + w[2] * c3));
         let det_jx = u[1] * w[2] - u[2] * w[1];
-        let jxq = Self::jx_inv(x[0], &u, &w, det_jx) * Matrix3::from_diagonal(&jq);
+        let jx_inv = Self::jx_inv(x[0], &u, &w, det_jx);
+        // J_xq = Jx⁻¹·diag(Jq): scale the columns
+        let jxq = Matrix3::from_columns(&[jx_inv.column(0).into(), jx_inv.column(1) * jq[1], jx_inv.column(2) * jq[2]]);
         let s = (p.a5() * p.a5() - x[1] * x[1]).max(0.0).sqrt();
-        Configuration { q: *q, x: *x, sc2, sc3, u, w, jq, det_jx, jxq, s }
+        Configuration { q: *q, x: *x, sc2, sc3, u, w, jq, det_jx, jx_inv, jxq, s }
     }
 
     /// Jx⁻¹ in closed form: Jx = [[1, 0, 0], [x1, u2, u3], [x1, w2, w3]].
@@ -196,7 +210,7 @@ impl Configuration {
             self.u.dot(&cdd) - (xd - cd).norm_squared(),
             self.w.dot(&ddd) - (xd - dd).norm_squared(),
         );
-        let xdd = Self::jx_inv(self.x[0], &self.u, &self.w, self.det_jx) * rhs;
+        let xdd = self.jx_inv * rhs;
         Motion { xd, xdd, tc, td, cd, dd, cdd, ddd }
     }
 }

@@ -23,7 +23,7 @@ type ArrayIn<'py> = PyArrayLikeDyn<'py, f64, AllowTypeChange>;
 fn to_pyerr(py: Python<'_>, e: &Error, index: Option<usize>) -> PyErr {
     let class = match e {
         Error::InvalidParameter { .. } | Error::CannotAssemble { .. } => "ParameterError",
-        Error::OutOfWorkspace { .. } => "WorkspaceError",
+        Error::OutOfWorkspace { .. } | Error::OtherAssemblyMode { .. } => "WorkspaceError",
         Error::Singular { .. } => "SingularityError",
         _ => "AsymbotError",
     };

@@ -1,0 +1,158 @@
+"""Python-side benchmarks: per-sample cost of the compiled core, the numpy reference and
+Pinocchio, as a table of medians and ratios measured in one run.
+
+    python benches/bench_python.py [--quick]
+
+Figures are medians over repeats (the machine is shared: quote ratios, not absolutes).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+import timeit
+
+import numpy as np
+
+import asymbot
+from asymbot import reference
+
+
+def sim2(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """n samples of the paper's simulation 2 (eq. 16-18, k = 10, 25, 35) over 1 s."""
+    t = np.linspace(0.0, 1.0, n)[:, None]
+    k = np.array([10.0, 25.0, 35.0])
+    a = np.array([0.1, np.pi / 12, np.pi / 12])
+    base = np.array([0.0, np.pi / 4, np.pi / 4])
+    s, c = np.sin(k * t), np.cos(k * t)
+    return base + a * s, a * k * c, -a * k * k * s
+
+
+def median_time(fn, number: int, repeat: int) -> float:
+    """Median seconds per call of fn over `repeat` runs of `number` calls."""
+    return float(np.median(timeit.repeat(fn, number=number, repeat=repeat)) / number)
+
+
+def machine() -> str:
+    model = platform.processor() or "unknown CPU"
+    try:
+        with open("/proc/cpuinfo") as fh:
+            model = next(line.split(":", 1)[1].strip() for line in fh if line.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    return f"{model}, {os.cpu_count()} logical cores, {platform.system()}, Python {platform.python_version()}"
+
+
+def child_batched(n: int, model: str, repeat: int) -> float:
+    """Per-sample seconds of one batched call, in this process (run under RAYON_NUM_THREADS)."""
+    m = asymbot.Mechanism()
+    q, qd, qdd = sim2(n)
+    return median_time(lambda: m.inverse_dynamics(q, qd, qdd, model=model), 1, repeat) / n
+
+
+def child_memory(n: int) -> dict:
+    """Peak resident memory of one batched call on n samples, against its inputs and output."""
+    import resource
+
+    m = asymbot.Mechanism()
+    q, qd, qdd = sim2(n)
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    tau = m.inverse_dynamics(q, qd, qdd)
+    after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    return {"n": n, "inputs_bytes": 3 * q.nbytes, "output_bytes": tau.nbytes,
+            "peak_before_call": before, "peak_after_call": after, "growth": after - before}
+
+
+def in_child(args: list[str], threads: int | None = None) -> str:
+    env = dict(os.environ)
+    if threads is not None:
+        env["RAYON_NUM_THREADS"] = str(threads)
+    out = subprocess.run([sys.executable, __file__, *args], env=env, check=True, capture_output=True, text=True)
+    return out.stdout.strip()
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="fewer repeats, no N = 1e7 memory run")
+    ap.add_argument("--child", nargs="+", help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.child:
+        kind, *rest = args.child
+        if kind == "batched":
+            print(child_batched(int(rest[0]), rest[1], int(rest[2])))
+        else:
+            print(json.dumps(child_memory(int(rest[0]))))
+        return
+
+    rep = 3 if args.quick else 7
+    m = asymbot.Mechanism()
+    p = m.params
+    rows: list[tuple[str, float]] = []
+
+    a, b = np.random.rand(3), np.random.rand(3)
+    t_add = median_time(lambda: np.add(a, b), 20000, rep)
+    q1, qd1, qdd1 = (np.ascontiguousarray(v[1234]) for v in sim2(5000))
+    t_scalar = median_time(lambda: m.inverse_dynamics(q1, qd1, qdd1), 20000, rep)
+    t_scalar_d = median_time(lambda: m.inverse_dynamics(q1, qd1, qdd1, model="distributed"), 20000, rep)
+    rows += [("numpy.add of two 3-vectors", t_add),
+             ("scalar inverse_dynamics, lumped", t_scalar),
+             ("scalar inverse_dynamics, distributed", t_scalar_d)]
+
+    batched = {}
+    for n in (1000, 100_000, 1_000_000):
+        q, qd, qdd = sim2(n)
+        for model in ("lumped", "distributed"):
+            t = median_time(lambda: m.inverse_dynamics(q, qd, qdd, model=model), 1, rep) / n
+            batched[(n, model)] = t
+            rows.append((f"batched inverse_dynamics, {model}, N = {n:.0e}", t))
+
+    q, qd, qdd = sim2(100_000)
+    t_ref = median_time(lambda: reference.inverse_dynamics(p, q, qd, qdd), 1, rep) / 100_000
+    t_ref_d = median_time(lambda: reference.inverse_dynamics(p, q, qd, qdd, model="distributed"), 1, rep) / 100_000
+    rows += [("numpy reference, lumped, N = 1e5", t_ref), ("numpy reference, distributed, N = 1e5", t_ref_d)]
+
+    t_rnea = None
+    try:
+        from asymbot import validate
+
+        pm = validate.pinocchio_mechanism(p)
+        tq, tv, ta, _ = pm.solve_state(q[500], qd[500], qdd[500])
+        model, data = pm.models["lumped"], pm.datas["lumped"]
+        t_rnea = median_time(lambda: pm.pin.rnea(model, data, tq, tv, ta), 5000, rep)
+        rows.append(("Pinocchio RNEA on the open tree (one call)", t_rnea))
+    except ImportError:
+        pass
+
+    one = float(in_child(["--child", "batched", "1000000", "lumped", str(rep)], threads=1))
+    two = float(in_child(["--child", "batched", "1000000", "lumped", str(rep)], threads=os.cpu_count()))
+    rows += [("batched lumped N = 1e6, 1 thread", one), (f"batched lumped N = 1e6, {os.cpu_count()} threads", two)]
+
+    print(f"machine: {machine()}; asymbot {asymbot.__name__} core {__import__('asymbot_rs').__version__}")
+    print()
+    print("| call | per sample |")
+    print("|---|---|")
+    for name, t in rows:
+        print(f"| {name} | {t * 1e9:,.1f} ns |")
+    print()
+    lumped_1e6 = batched[(1_000_000, "lumped")]
+    print("| ratio | value |")
+    print("|---|---|")
+    print(f"| scalar call / numpy.add | {t_scalar / t_add:.2f} |")
+    print(f"| distributed / lumped, batched N = 1e6 | {batched[(1_000_000, 'distributed')] / lumped_1e6:.2f} |")
+    print(f"| numpy reference / batched core (lumped, N = 1e5 vs 1e6) | {t_ref / lumped_1e6:.1f} |")
+    if t_rnea is not None:
+        print(f"| one Pinocchio RNEA call / batched core sample (N = 1e6) | {t_rnea / lumped_1e6:.0f} |")
+    print(f"| parallel speed-up at N = 1e6 (1 thread / all) | {one / two:.2f} |")
+    if not args.quick:
+        mem = json.loads(in_child(["--child", "memory", "10000000"]))
+        print(f"| N = 1e7: peak RSS growth during the call / output size | {mem['growth'] / mem['output_bytes']:.2f} "
+              f"({mem['growth'] / 2**20:.0f} MiB for a {mem['output_bytes'] / 2**20:.0f} MiB output; inputs "
+              f"{mem['inputs_bytes'] / 2**20:.0f} MiB) |")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,148 @@
+"""Actuator limits and a check of a motion's demands against them.
+
+>>> lim = ActuatorLimits(effort=(80.0, 20.0, 20.0), speed=(1.5, 10.0, 10.0))
+>>> report = check(lim, qd, tau, t=t)       # qd, tau: (N, 3)
+>>> report.ok, print(report)
+
+Units (SI): actuator 1 is the prismatic joint (force in N, speed in m/s), actuators 2 and 3 the
+revolute joints (torque in N·m, speed in rad/s). A limit of ``math.inf`` means "not limited".
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+__all__ = ["ActuatorLimits", "LimitCheck", "LimitsReport", "check"]
+
+#: Actuator names and units: (name, effort unit, speed unit).
+ACTUATORS = (("q1 (prismatic)", "N", "m/s"), ("q2 (revolute)", "N·m", "rad/s"), ("q3 (revolute)", "N·m", "rad/s"))
+
+
+def _triple(name: str, v: Sequence[float] | float) -> tuple[float, float, float]:
+    a = np.broadcast_to(np.asarray(v, dtype=float), (3,))
+    if np.any(np.isnan(a)) or np.any(a <= 0.0):
+        raise ValueError(f"{name} limits must be > 0 (inf for none), got {list(np.asarray(v).ravel())}")
+    return (float(a[0]), float(a[1]), float(a[2]))
+
+
+@dataclass(frozen=True)
+class ActuatorLimits:
+    """Per-actuator magnitude limits: ``effort`` |τ_i| (N, N·m, N·m) and ``speed`` |q̇_i|
+    (m/s, rad/s, rad/s). A scalar applies to all three; ``inf`` disables a limit."""
+
+    effort: tuple[float, float, float] = (math.inf, math.inf, math.inf)
+    speed: tuple[float, float, float] = (math.inf, math.inf, math.inf)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "effort", _triple("effort", self.effort))
+        object.__setattr__(self, "speed", _triple("speed", self.speed))
+
+
+@dataclass(frozen=True)
+class LimitCheck:
+    """One actuator and one quantity ("effort" or "speed"): the peak |demand|, its limit, the
+    sample index (and time, when known) of the peak, and whether peak <= limit."""
+
+    actuator: int  # 0, 1, 2
+    quantity: str
+    peak: float
+    limit: float
+    index: int
+    time: float | None
+    unit: str
+
+    @property
+    def ok(self) -> bool:
+        return bool(self.peak <= self.limit)
+
+    @property
+    def ratio(self) -> float:
+        """peak / limit (0 for an unlimited actuator)."""
+        return self.peak / self.limit if math.isfinite(self.limit) else 0.0
+
+    def as_dict(self) -> dict:
+        return {
+            "actuator": self.actuator + 1,
+            "quantity": self.quantity,
+            "peak": self.peak,
+            "limit": self.limit,
+            "ratio": self.ratio,
+            "index": self.index,
+            "time": self.time,
+            "unit": self.unit,
+            "ok": self.ok,
+        }
+
+
+@dataclass(frozen=True)
+class LimitsReport:
+    """The :class:`LimitCheck` of every actuator and quantity; ``ok`` if all pass."""
+
+    checks: tuple[LimitCheck, ...]
+
+    @property
+    def ok(self) -> bool:
+        return all(c.ok for c in self.checks)
+
+    @property
+    def failures(self) -> tuple[LimitCheck, ...]:
+        return tuple(c for c in self.checks if not c.ok)
+
+    def get(self, actuator: int, quantity: str) -> LimitCheck:
+        """The check of ``actuator`` (1, 2 or 3) and ``quantity`` ("effort" or "speed")."""
+        for c in self.checks:
+            if c.actuator == actuator - 1 and c.quantity == quantity:
+                return c
+        raise KeyError((actuator, quantity))
+
+    def as_dicts(self) -> list[dict]:
+        return [c.as_dict() for c in self.checks]
+
+    def __str__(self) -> str:
+        head = f"{'actuator':<15} {'quantity':<8} {'peak':>15} {'limit':>15} {'use':>7}  {'peak at':<24} result"
+        lines = [head, "-" * len(head)]
+        for c in self.checks:
+            name = ACTUATORS[c.actuator][0]
+            at = f"sample {c.index}" + ("" if c.time is None else f", t = {c.time:.4g} s")
+            peak = f"{c.peak:.4g} {c.unit}"
+            limit = "none" if not math.isfinite(c.limit) else f"{c.limit:.4g} {c.unit}"
+            use = "-" if not math.isfinite(c.limit) else f"{100.0 * c.ratio:.1f}%"
+            lines.append(
+                f"{name:<15} {c.quantity:<8} {peak:>15} {limit:>15} {use:>7}  {at:<24} "
+                f"{'ok' if c.ok else 'EXCEEDED'}"
+            )
+        n = len(self.failures)
+        lines.append("all limits respected" if n == 0 else f"{n} limit(s) exceeded")
+        return "\n".join(lines)
+
+
+def check(limits: ActuatorLimits, qd, tau, t=None) -> LimitsReport:
+    """Peak |q̇_i| and |τ_i| over the samples of ``qd`` and ``tau`` ((N, 3) or (3,)) against
+    ``limits``; ``t`` (N,) adds the time of each peak to the report."""
+    qd = np.atleast_2d(np.asarray(qd, dtype=float))
+    tau = np.atleast_2d(np.asarray(tau, dtype=float))
+    if qd.ndim != 2 or qd.shape[1] != 3 or tau.shape != qd.shape:
+        raise ValueError(f"qd and tau must both be (N, 3), got {qd.shape} and {tau.shape}")
+    if qd.shape[0] == 0:
+        raise ValueError("no samples to check")
+    if not (np.all(np.isfinite(qd)) and np.all(np.isfinite(tau))):
+        raise ValueError("qd and tau must be finite")
+    times = None if t is None else np.asarray(t, dtype=float).reshape(-1)
+    if times is not None and times.shape[0] != qd.shape[0]:
+        raise ValueError(f"t has {times.shape[0]} samples, qd and tau {qd.shape[0]}")
+    out = []
+    for quantity, data, lim, unit_col in (("effort", tau, limits.effort, 1), ("speed", qd, limits.speed, 2)):
+        mag = np.abs(data)
+        idx = np.argmax(mag, axis=0)
+        for i in range(3):
+            k = int(idx[i])
+            out.append(
+                LimitCheck(i, quantity, float(mag[k, i]), lim[i], k, None if times is None else float(times[k]),
+                           ACTUATORS[i][unit_col])
+            )
+    out.sort(key=lambda c: (c.actuator, c.quantity))
+    return LimitsReport(tuple(out))

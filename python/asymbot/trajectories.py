@@ -1,0 +1,456 @@
+"""Trajectories: the paper's joint-space sinusoids and task-space point-to-point moves.
+
+Joint space
+    :func:`paper_trajectory` samples eq. 16–18 (simulation 1: k = (2, 5, 5) rad/s over 5 s;
+    simulation 2: k = (10, 25, 35) rad/s over 1 s), reusing :mod:`asymbot.paper`.
+
+Task space
+    :func:`quintic` and :func:`cycloidal` are rest-to-rest profiles s(τ), s'(τ), s''(τ) on
+    τ ∈ [0, 1] (s(0) = 0, s(1) = 1, s' = s'' = 0 at both ends). A :class:`Segment` moves the
+    end effector on a straight line between two points with one of them; :func:`chain` samples a
+    sequence of segments at a fixed ``dt``; :func:`point_to_point` is one segment and
+    :func:`pick_and_place` the usual lift / traverse / lower cycle with optional dwells.
+
+Joint space from task space
+    :func:`to_joint_space` converts (x, ẋ, ẍ) to (q, q̇, q̈) with the inverse kinematics and the
+    Jacobians of eq. 2, not by finite differences:
+
+    * q = IK(x);  q̇ = Jq⁻¹ Jx ẋ (Jq is diagonal: q̇1 = ẋ1, q̇2 = u·ẋ / J_q22, q̇3 = w·ẋ / J_q33,
+      with u = E − C and w = F − D the last two rows of Jx);
+    * differentiating |E − C|² = a2² twice gives u·(ẍ − C̈) = −|ẋ − Ċ|² with
+      Ċ = C' q̇2, C̈ = C' q̈2 + C'' q̇2², C' = ∂C/∂q2 = (0, a1 sin q2, a1 cos q2),
+      C'' = (0, a1 cos q2, −a1 sin q2), and u·C' = J_q22, hence
+
+          q̈2 = (u·ẍ + |ẋ − Ċ|² − (u·C'') q̇2²) / J_q22,
+
+      and likewise for the DF limb with D' = (0, −a1 sin q3, a1 cos q3),
+      D'' = (0, −a1 cos q3, −a1 sin q3): q̈3 = (w·ẍ + |ẋ − Ḋ|² − (w·D'') q̇3²) / J_q33;
+      q̈1 = ẍ1.
+
+    Along the way every sample is checked (:func:`check_margins`): a point the working mode
+    cannot reach raises :class:`~asymbot.errors.WorkspaceError`; one too near a singularity
+    (|det Jx|/a2², |J_q22|/(a1 a2), |J_q33|/(a1 a2) or the parallelogram margin (a5 − |x2|)/a5
+    below :class:`Tolerances`) raises :class:`~asymbot.errors.SingularityError`. The messages
+    give the sample, its time and the offending quantity, and the exception's ``index`` is the
+    sample.
+
+Units: SI (m, rad, s); x3 points down, so *lifting* decreases x3.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from typing import Callable, Mapping, Sequence
+
+import numpy as np
+
+from . import paper
+from .errors import AsymbotError, SingularityError, WorkspaceError
+from .params import Params
+
+__all__ = [
+    "PROFILES",
+    "JointTrajectory",
+    "Segment",
+    "TaskTrajectory",
+    "Tolerances",
+    "chain",
+    "check_margins",
+    "cycloidal",
+    "margins",
+    "paper_trajectory",
+    "pick_and_place",
+    "point_to_point",
+    "quintic",
+    "time_samples",
+    "to_joint_space",
+]
+
+Profile = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
+
+
+# --------------------------------------------------------------------------------------------
+# motion profiles
+
+
+def quintic(tau) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Quintic rest-to-rest profile: s = 10τ³ − 15τ⁴ + 6τ⁵ and its first two derivatives in τ.
+
+    τ is clipped to [0, 1] (s = 0 before, 1 after, derivatives 0 outside).
+    """
+    tau = np.asarray(tau, dtype=float)
+    inside = (tau > 0.0) & (tau < 1.0)
+    t = np.clip(tau, 0.0, 1.0)
+    s = t**3 * (10.0 + t * (-15.0 + 6.0 * t))
+    ds = np.where(inside, 30.0 * t**2 * (1.0 - t) ** 2, 0.0)
+    dds = np.where(inside, 60.0 * t * (1.0 - t) * (1.0 - 2.0 * t), 0.0)
+    return s, ds, dds
+
+
+def cycloidal(tau) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Cycloidal rest-to-rest profile: s = τ − sin(2πτ)/(2π), s' = 1 − cos 2πτ, s'' = 2π sin 2πτ.
+
+    τ is clipped to [0, 1] (s = 0 before, 1 after, derivatives 0 outside).
+    """
+    tau = np.asarray(tau, dtype=float)
+    inside = (tau > 0.0) & (tau < 1.0)
+    t = np.clip(tau, 0.0, 1.0)
+    w = 2.0 * math.pi
+    s = t - np.sin(w * t) / w
+    ds = np.where(inside, 1.0 - np.cos(w * t), 0.0)
+    dds = np.where(inside, w * np.sin(w * t), 0.0)
+    return s, ds, dds
+
+
+#: Profiles by name.
+PROFILES: Mapping[str, Profile] = {"quintic": quintic, "cycloidal": cycloidal}
+
+
+def _profile(profile: str | Profile) -> Profile:
+    if callable(profile):
+        return profile
+    try:
+        return PROFILES[profile]
+    except KeyError:
+        raise ValueError(f"unknown profile {profile!r} (expected one of {', '.join(PROFILES)})") from None
+
+
+# --------------------------------------------------------------------------------------------
+# trajectory records
+
+
+def _frozen(*arrays: np.ndarray) -> None:
+    for a in arrays:
+        if a is not None:
+            a.setflags(write=False)
+
+
+@dataclass(frozen=True, eq=False)
+class TaskTrajectory:
+    """End-effector motion sampled at times ``t`` (N,): x (m), ẋ (m/s), ẍ (m/s²), each (N, 3).
+
+    ``segments`` holds, when the trajectory was built by :func:`chain`, the labels and
+    [start, end) times of its segments.
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    xd: np.ndarray
+    xdd: np.ndarray
+    segments: tuple[tuple[str, float, float], ...] = ()
+
+    def __len__(self) -> int:
+        return int(self.t.shape[0])
+
+    @property
+    def duration(self) -> float:
+        return float(self.t[-1] - self.t[0])
+
+
+@dataclass(frozen=True, eq=False)
+class JointTrajectory:
+    """Actuator motion sampled at times ``t`` (N,): q, q̇, q̈ (N, 3; m and rad, m/s and rad/s,
+    m/s² and rad/s²); ``x`` (N, 3, m) is the end effector when known."""
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    x: np.ndarray | None = None
+    name: str = ""
+
+    def __len__(self) -> int:
+        return int(self.t.shape[0])
+
+    @property
+    def duration(self) -> float:
+        return float(self.t[-1] - self.t[0])
+
+
+# --------------------------------------------------------------------------------------------
+# the paper's sinusoids
+
+
+def paper_trajectory(n: int, dt: float = 1e-3) -> JointTrajectory:
+    """The paper's simulation ``n`` (1 or 2), eq. 16–18, sampled every ``dt`` s (ends included).
+
+    Uses :data:`asymbot.paper.SIMULATIONS`, :func:`asymbot.paper.time_grid` and
+    :func:`asymbot.paper.joint_trajectory` (analytic derivatives).
+    """
+    try:
+        spec = paper.SIMULATIONS[int(n)]
+    except (KeyError, TypeError, ValueError):
+        raise ValueError(f"unknown simulation {n!r} (expected 1 or 2)") from None
+    t = paper.time_grid(spec.duration, dt)
+    q, qd, qdd = paper.joint_trajectory(t, spec.k)
+    _frozen(t, q, qd, qdd)
+    return JointTrajectory(t, q, qd, qdd, name=f"simulation {spec.number}")
+
+
+# --------------------------------------------------------------------------------------------
+# task-space moves
+
+
+@dataclass(frozen=True)
+class Segment:
+    """A straight-line move of the end effector from ``start`` to ``end`` (m) in ``duration``
+    (s) with a rest-to-rest ``profile`` ("quintic", "cycloidal" or a callable τ -> (s, s', s''));
+    ``start == end`` is a dwell."""
+
+    start: tuple[float, float, float]
+    end: tuple[float, float, float]
+    duration: float
+    profile: str | Profile = "quintic"
+    label: str = ""
+
+    def __post_init__(self) -> None:
+        for name in ("start", "end"):
+            v = np.asarray(getattr(self, name), dtype=float)
+            if v.shape != (3,) or not np.all(np.isfinite(v)):
+                raise ValueError(f"segment {name} must be 3 finite coordinates, got {getattr(self, name)!r}")
+            object.__setattr__(self, name, tuple(float(c) for c in v))
+        if not (math.isfinite(self.duration) and self.duration > 0.0):
+            raise ValueError(f"segment duration must be finite and > 0, got {self.duration}")
+        _profile(self.profile)
+
+    @classmethod
+    def dwell(cls, point: Sequence[float], duration: float, label: str = "dwell") -> "Segment":
+        """Stay at ``point`` for ``duration`` s."""
+        return cls(tuple(point), tuple(point), duration, "quintic", label)  # type: ignore[arg-type]
+
+    def evaluate(self, t_local) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """x, ẋ, ẍ at local times ``t_local`` (s since the segment's start), each (N, 3)."""
+        t_local = np.asarray(t_local, dtype=float)
+        T = self.duration
+        s, ds, dds = _profile(self.profile)(t_local / T)
+        a = np.asarray(self.start)
+        d = np.asarray(self.end) - a
+        return a + np.multiply.outer(s, d), np.multiply.outer(ds / T, d), np.multiply.outer(dds / (T * T), d)
+
+
+def time_samples(duration: float, dt: float) -> np.ndarray:
+    """0, dt, 2 dt, … up to ``duration`` (included when ``dt`` divides it, to 1e-9 relative)."""
+    if not (math.isfinite(dt) and dt > 0.0):
+        raise ValueError(f"time step must be finite and > 0, got {dt}")
+    if not (math.isfinite(duration) and duration > 0.0):
+        raise ValueError(f"duration must be finite and > 0, got {duration}")
+    n = int(math.floor(duration / dt + 1e-9))
+    return np.arange(n + 1) * dt
+
+
+def chain(segments: Sequence[Segment], dt: float = 1e-3, *, atol: float = 1e-12) -> TaskTrajectory:
+    """Sample the segments one after the other every ``dt`` s, from t = 0.
+
+    Each segment must start where the previous one ends (to ``atol`` m). A sample on a junction
+    belongs to the later segment (where both give the same x and zero ẋ, ẍ).
+    """
+    segs = list(segments)
+    if not segs:
+        raise ValueError("chain needs at least one segment")
+    for i in range(1, len(segs)):
+        gap = np.max(np.abs(np.subtract(segs[i].start, segs[i - 1].end)))
+        if gap > atol:
+            raise ValueError(
+                f"segment {i} ({segs[i].label or 'unnamed'}) starts {gap:.3g} m away from where "
+                f"segment {i - 1} ({segs[i - 1].label or 'unnamed'}) ends"
+            )
+    starts = np.concatenate([[0.0], np.cumsum([s.duration for s in segs])])
+    t = time_samples(float(starts[-1]), dt)
+    which = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(segs) - 1)
+    x = np.empty((t.size, 3))
+    xd = np.empty((t.size, 3))
+    xdd = np.empty((t.size, 3))
+    for i, seg in enumerate(segs):
+        sel = which == i
+        if np.any(sel):
+            x[sel], xd[sel], xdd[sel] = seg.evaluate(t[sel] - starts[i])
+    _frozen(t, x, xd, xdd)
+    labels = tuple((s.label or f"segment {i}", float(starts[i]), float(starts[i + 1])) for i, s in enumerate(segs))
+    return TaskTrajectory(t, x, xd, xdd, labels)
+
+
+def point_to_point(
+    start: Sequence[float], end: Sequence[float], duration: float, dt: float = 1e-3, profile: str | Profile = "quintic"
+) -> TaskTrajectory:
+    """A straight rest-to-rest move from ``start`` to ``end`` (m) in ``duration`` s."""
+    return chain([Segment(tuple(start), tuple(end), duration, profile, "move")], dt)  # type: ignore[arg-type]
+
+
+#: Default pick and place points (m): either side of the home pose x = (0, 0, 0.3195), in the
+#: plane of the platform's lowest working height used here.
+DEFAULT_PICK = (-0.05, -0.08, 0.36)
+DEFAULT_PLACE = (0.05, 0.08, 0.36)
+
+
+def pick_and_place(
+    pick: Sequence[float] = DEFAULT_PICK,
+    place: Sequence[float] = DEFAULT_PLACE,
+    *,
+    lift: float = 0.05,
+    lift_time: float = 0.15,
+    traverse_time: float = 0.3,
+    dwell: float = 0.0,
+    return_trip: bool = True,
+    profile: str | Profile = "quintic",
+    dt: float = 1e-3,
+) -> TaskTrajectory:
+    """A pick-and-place cycle: [dwell at pick], lift by ``lift`` m (x3 decreases: up), traverse
+    to above ``place``, lower, [dwell]; with ``return_trip`` the same back to ``pick`` (so that
+    the cycle can be repeated). Every move is rest-to-rest with ``profile``; dwells of ``dwell``
+    s (0: none). Sampled every ``dt`` s from t = 0."""
+    a = np.asarray(pick, dtype=float)
+    b = np.asarray(place, dtype=float)
+    up = np.array([0.0, 0.0, -float(lift)])
+    if not (math.isfinite(lift) and lift >= 0.0):
+        raise ValueError(f"lift must be finite and >= 0, got {lift}")
+
+    def leg(p0: np.ndarray, p1: np.ndarray, name: str) -> list[Segment]:
+        out = []
+        if dwell > 0.0:
+            out.append(Segment.dwell(tuple(p0), dwell, f"dwell at {name}"))
+        if lift > 0.0:
+            out.append(Segment(tuple(p0), tuple(p0 + up), lift_time, profile, f"lift from {name}"))
+        out.append(Segment(tuple(p0 + up), tuple(p1 + up), traverse_time, profile, "traverse"))
+        if lift > 0.0:
+            out.append(Segment(tuple(p1 + up), tuple(p1), lift_time, profile, "lower"))
+        return out
+
+    segs = leg(a, b, "pick")
+    if return_trip:
+        segs += leg(b, a, "place")
+    elif dwell > 0.0:
+        segs.append(Segment.dwell(tuple(b), dwell, "dwell at place"))
+    return chain(segs, dt)
+
+
+# --------------------------------------------------------------------------------------------
+# margins to the workspace boundary and the singularities
+
+
+@dataclass(frozen=True)
+class Tolerances:
+    """Smallest accepted values of the normalized singularity measures (all dimensionless).
+
+    ``det_jx``: |det Jx| / a2² (parallel, "type 2" singularity; ≈ 0.96 at home);
+    ``jq``: |J_q22| / (a1 a2) and |J_q33| / (a1 a2) (serial, an arm stretched or folded; ≈ 0.99
+    at home); ``parallelogram``: (a5 − |x2|) / a5 (the central limb's bars flat).
+    """
+
+    det_jx: float = 0.05
+    jq: float = 0.05
+    parallelogram: float = 0.05
+
+
+def margins(mech, q, x=None) -> dict[str, np.ndarray]:
+    """The normalized singularity measures of :class:`Tolerances` at q (N, 3), each (N,).
+
+    ``x`` (the end effector at q) is computed by forward kinematics when not given.
+    """
+    p: Params = mech.params
+    q = np.atleast_2d(np.asarray(q, dtype=float))
+    x = np.atleast_2d(np.asarray(mech.forward_kinematics(q) if x is None else x, dtype=float))
+    Jx, Jq = (np.asarray(a) for a in mech.jacobians(q))
+    return {
+        "|det Jx|/a2^2": np.abs(np.linalg.det(Jx)) / p.a2**2,
+        "|J_q22|/(a1 a2)": np.abs(Jq[:, 1, 1]) / (p.a1 * p.a2),
+        "|J_q33|/(a1 a2)": np.abs(Jq[:, 2, 2]) / (p.a1 * p.a2),
+        "(a5 - |x2|)/a5": (p.a5 - np.abs(x[:, 1])) / p.a5,
+    }
+
+
+def _where(t: np.ndarray | None, i: int) -> str:
+    return f"sample {i}" + ("" if t is None else f" (t = {float(t[i]):.6g} s)")
+
+
+def _raise(exc: type[AsymbotError], msg: str, i: int) -> None:
+    err = exc(msg)
+    err.index = i
+    raise err
+
+
+def check_margins(mech, q, x=None, t=None, tol: Tolerances | None = None) -> dict[str, np.ndarray]:
+    """Raise :class:`SingularityError` (or :class:`WorkspaceError` for the parallelogram out of
+    reach) at the first sample whose measures fall below ``tol``; return the measures."""
+    tol = Tolerances() if tol is None else tol
+    m = margins(mech, q, x)
+    limits = {
+        "|det Jx|/a2^2": tol.det_jx,
+        "|J_q22|/(a1 a2)": tol.jq,
+        "|J_q33|/(a1 a2)": tol.jq,
+        "(a5 - |x2|)/a5": tol.parallelogram,
+    }
+    bad = {k: np.flatnonzero(~(v >= limits[k])) for k, v in m.items()}
+    first = [(idx[0], k) for k, idx in bad.items() if idx.size]
+    if first:
+        i, k = min(first)
+        i = int(i)
+        value = m[k][i]
+        qi = np.atleast_2d(q)[i]
+        if k.startswith("(a5") and value <= 0.0:
+            _raise(WorkspaceError, f"{_where(t, i)}: q = {qi.tolist()}: the central (PPaP) limb cannot "
+                   f"reach |x2| = {(1.0 - value) * mech.params.a5:.6g} m >= a5 = {mech.params.a5} m", i)
+        _raise(SingularityError, f"{_where(t, i)}: q = {qi.tolist()} is too near a singularity: "
+               f"{k} = {value:.4g} < {limits[k]:.4g}", i)
+    return m
+
+
+_SAMPLE_PREFIX = re.compile(r"^sample \d+:\s*")
+
+
+def _ik(mech, x: np.ndarray, t: np.ndarray | None) -> np.ndarray:
+    try:
+        return np.asarray(mech.inverse_kinematics(x))
+    except AsymbotError as exc:
+        i = getattr(exc, "index", None)
+        i = 0 if i is None else int(i)
+        msg = _SAMPLE_PREFIX.sub("", str(exc))
+        _raise(type(exc), f"{_where(t, i)}: x = {x[i].tolist()}: {msg}", i)
+        raise  # unreachable
+
+
+def to_joint_space(traj: TaskTrajectory, mech=None, tol: Tolerances | None = None) -> JointTrajectory:
+    """(q, q̇, q̈) of the end-effector motion ``traj`` by inverse kinematics and eq. 2 (see the
+    module docstring for the formulas); ``mech`` an :class:`asymbot.Mechanism` (Table 1 if
+    ``None``). Raises WorkspaceError / SingularityError naming the first bad sample and its time.
+    """
+    if mech is None:
+        from .mechanism import Mechanism
+
+        mech = Mechanism()
+    p: Params = mech.params
+    t = np.asarray(traj.t, dtype=float)
+    x = np.atleast_2d(np.asarray(traj.x, dtype=float))
+    xd = np.atleast_2d(np.asarray(traj.xd, dtype=float))
+    xdd = np.atleast_2d(np.asarray(traj.xdd, dtype=float))
+    q = _ik(mech, x, t)
+    check_margins(mech, q, x, t, tol)
+    Jx, Jq = (np.asarray(a) for a in mech.jacobians(q))
+    u, w = Jx[:, 1, :], Jx[:, 2, :]  # E − C and F − D
+    j22, j33 = Jq[:, 1, 1], Jq[:, 2, 2]
+    a1 = p.a1
+    s2, c2 = np.sin(q[:, 1]), np.cos(q[:, 1])
+    s3, c3 = np.sin(q[:, 2]), np.cos(q[:, 2])
+    zero = np.zeros_like(s2)
+    dC = np.stack([zero, a1 * s2, a1 * c2], axis=1)  # ∂C/∂q2
+    ddC = np.stack([zero, a1 * c2, -a1 * s2], axis=1)  # ∂²C/∂q2²
+    dD = np.stack([zero, -a1 * s3, a1 * c3], axis=1)  # ∂D/∂q3
+    ddD = np.stack([zero, -a1 * c3, -a1 * s3], axis=1)  # ∂²D/∂q3²
+
+    def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        return np.einsum("ni,ni->n", a, b)
+
+    qd = np.stack([xd[:, 0], dot(u, xd) / j22, dot(w, xd) / j33], axis=1)  # Jq⁻¹ Jx ẋ
+    vC = xd - dC * qd[:, 1:2]  # ẋ − Ċ (= Ė − Ċ)
+    vD = xd - dD * qd[:, 2:3]
+    qdd = np.stack(
+        [
+            xdd[:, 0],
+            (dot(u, xdd) + dot(vC, vC) - dot(u, ddC) * qd[:, 1] ** 2) / j22,
+            (dot(w, xdd) + dot(vD, vD) - dot(w, ddD) * qd[:, 2] ** 2) / j33,
+        ],
+        axis=1,
+    )
+    _frozen(q, qd, qdd)
+    return JointTrajectory(t, q, qd, qdd, x=np.asarray(traj.x), name="task-space trajectory")
