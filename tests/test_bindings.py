@@ -201,3 +201,16 @@ def test_concurrent_calls_match_serial() -> None:
         threaded = list(pool.map(run, batches))
     for s, t in zip(serial, threaded):
         np.testing.assert_array_equal(s, t)
+
+
+def test_simulate_holds_the_static_pose_and_matches_computed_torque() -> None:
+    m = asymbot.Mechanism()
+    q0 = np.array([0.0, np.pi / 4, np.pi / 4])
+    hold = m.inverse_dynamics(q0, np.zeros(3), np.zeros(3))
+    q, qd, res = m.simulate(q0, np.zeros(3), np.tile(hold, (500, 1)), 1e-3)
+    assert q.shape == (501, 3) and qd.shape == (501, 3) and res.shape == (501,)
+    np.testing.assert_allclose(q, np.tile(q0, (501, 1)), atol=1e-12)
+    assert np.max(res) < 1e-14
+    ctrl = asymbot_rs.ComputedTorque(m, "lumped", kp=100.0, kd=[20.0, 20.0, 20.0])
+    assert ctrl.kp == [100.0] * 3
+    np.testing.assert_allclose(ctrl.step(q0, np.zeros(3), q0, np.zeros(3), np.zeros(3)), hold, rtol=1e-15)

@@ -45,6 +45,8 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
+import asymbot_rs
+
 from . import paper
 from .errors import AsymbotError
 from .params import Params
@@ -97,9 +99,10 @@ class Gains:
 
 
 def computed_torque(mech, model: str, q, qd, q_ref, qd_ref, qdd_ref, gains: Gains) -> np.ndarray:
-    """τ = M(q)(q̈_d + K_d (q̇_d − q̇) + K_p (q_d − q)) + h(q, q̇) with ``model``'s M and h."""
-    v = qdd_ref + np.asarray(gains.kd) * (qd_ref - qd) + np.asarray(gains.kp) * (q_ref - q)
-    return mech.mass_matrix(q, model) @ v + mech.bias_forces(q, qd, model)
+    """τ = M(q)(q̈_d + K_d (q̇_d − q̇) + K_p (q_d − q)) + h(q, q̇) with ``model``'s M and h
+    (the Rust controller ``asymbot_rs.ComputedTorque``)."""
+    ctrl = asymbot_rs.ComputedTorque(mech, model, kp=np.asarray(gains.kp), kd=np.asarray(gains.kd))
+    return ctrl.step(q, qd, q_ref, qd_ref, qdd_ref)
 
 
 def rk4_step(accel: Accel, t: float, q: np.ndarray, qd: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
@@ -275,8 +278,12 @@ def track(
     accel = held if hold == "zoh" else closed
     t_start = time.perf_counter()
     tk = 0.0
+    compiled = hold == "zoh" and substeps == 1 and law is computed_torque and step is rk4_step
     try:
-        for k in range(n):
+        if compiled:  # the whole loop in Rust (same law, RK4 and zero-order hold)
+            ctrl = asymbot_rs.ComputedTorque(mech, controller_model, kp=np.asarray(gains.kp), kd=np.asarray(gains.kd))
+            qs, qds, taus, _ = ctrl.track(mech, q_ref, qd_ref, qdd_ref, dt, plant_model)
+        for k in range(0 if not compiled else n, n):
             tk = float(t[k])
             qs[k], qds[k] = q, qd
             taus[k] = law(mech, controller_model, q, qd, q_ref[k], qd_ref[k], qdd_ref[k], gains)
