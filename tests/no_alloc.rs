@@ -3,6 +3,7 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
+use asymbot::control::{rk4_step, ComputedTorque, PlantState};
 use asymbot::{Mechanism, Model, Params};
 use nalgebra::Vector3;
 
@@ -62,6 +63,22 @@ fn scalar_calls_do_not_allocate() {
     let after = allocations();
     assert!(acc.is_finite());
     assert_eq!(after - before, 0, "{} heap allocations in 10 000 scalar iterations", after - before);
+}
+
+#[test]
+fn control_step_and_plant_step_do_not_allocate() {
+    let m = Mechanism::new(Params::paper());
+    let ctrl = ComputedTorque::critically_damped(m, Model::Lumped, 125.0);
+    let mut s = PlantState::new(&m, Vector3::new(0.0, 0.8, 0.8), Vector3::zeros()).unwrap();
+    let before = allocations();
+    for k in 0..2000 {
+        let t = k as f64 * 1e-4;
+        let q_des = Vector3::new(0.05 * t.sin(), 0.8 + 0.1 * t.sin(), 0.8 - 0.1 * t.sin());
+        let tau = ctrl.step(&s.q, &s.qd, &q_des, &Vector3::zeros(), &Vector3::zeros()).unwrap();
+        s = rk4_step(&m, Model::Distributed, &s, &tau, 1e-4).unwrap();
+    }
+    assert_eq!(allocations() - before, 0);
+    assert!(s.residual(&m) < 1e-9);
 }
 
 #[test]
