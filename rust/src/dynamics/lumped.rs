@@ -28,10 +28,11 @@ pub(crate) fn forces(p: &Params, c: &Configuration, m: &Motion, qd: &Vector3<f64
         + 0.25 * m2 * a1 * (-xdd[1] * s3 + xdd[2] * c3);
     let k4 = 0.25 * m2 * a1 * (qdd[1] * s2 + q2d2 * c2 - qdd[2] * s3 - q3d2 * c3)
         + (0.5 * m2 + m3 + 0.25 * m5 + m6 + load) * xdd[1];
-    let k5 = ((0.25 * m5 + m6) * ((xd2 * xd2 + x2 * xdd[1]) / s + (x2 * xd2).powi(2) / s.powi(3))
+    let inv_s = 1.0 / s;
+    let k5 = ((0.25 * m5 + m6) * ((xd2 * xd2 + x2 * xdd[1]) + (x2 * xd2).powi(2) * inv_s * inv_s) * inv_s
         + (0.5 * m5 + m6) * g)
         * x2
-        / s;
+        * inv_s;
     let k6 = 0.25 * m2 * a1 * (qdd[1] * c2 - q2d2 * s2 + qdd[2] * c3 - q3d2 * s3)
         + (0.5 * m2 + m3 + load) * xdd[2]
         - (m2 + m3 + load) * g;
