@@ -24,7 +24,12 @@ from asymbot import reference
 
 def sim2(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """n samples of the paper's simulation 2 (eq. 16-18, k = 10, 25, 35) over 1 s."""
-    t = np.linspace(0.0, 1.0, n)[:, None]
+    return sim2_at(np.linspace(0.0, 1.0, n))
+
+
+def sim2_at(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Simulation 2 at the times t (s): q, qd, qdd of shape (len(t), 3)."""
+    t = t[:, None]
     k = np.array([10.0, 25.0, 35.0])
     a = np.array([0.1, np.pi / 12, np.pi / 12])
     base = np.array([0.0, np.pi / 4, np.pi / 4])
@@ -59,7 +64,13 @@ def child_memory(n: int) -> dict:
     import resource
 
     m = asymbot.Mechanism()
-    q, qd, qdd = sim2(n)
+    # fill the inputs in chunks so that no temporary raises the peak above the inputs
+    q, qd, qdd = (np.empty((n, 3)) for _ in range(3))
+    chunk = 100_000
+    for start in range(0, n, chunk):
+        part = sim2_at(np.arange(start, min(start + chunk, n)) / (n - 1))
+        for dst, src in zip((q, qd, qdd), part):
+            dst[start:start + chunk] = src
     before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
     tau = m.inverse_dynamics(q, qd, qdd)
     after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024

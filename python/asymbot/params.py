@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
@@ -81,16 +82,22 @@ class Params:
 
     def __post_init__(self) -> None:
         defaulted = set(self._defaulted)
-        for name, (m, a) in {"I_AC": ("m1", "a1"), "I_CE": ("m2", "a2"), "I_par": ("m5", "a5")}.items():
-            if getattr(self, name) is None:
-                defaulted.add(name)
-                object.__setattr__(self, name, _rod(float(getattr(self, m)), float(getattr(self, a))))
-        object.__setattr__(self, "_defaulted", frozenset(defaulted))
+        rods = {"I_AC": ("m1", "a1"), "I_CE": ("m2", "a2"), "I_par": ("m5", "a5")}
         for f in self.field_names():
             v = getattr(self, f)
-            if isinstance(v, bool) or not isinstance(v, (int, float)):
+            if v is None and f in rods:
+                continue
+            if isinstance(v, bool) or not isinstance(v, numbers.Real):
                 raise ParameterError(f"parameter {f} must be a real number, got {v!r}")
-            object.__setattr__(self, f, float(v))
+            try:
+                object.__setattr__(self, f, float(v))
+            except (OverflowError, ValueError) as exc:
+                raise ParameterError(f"parameter {f} = {v!r} is not representable as a float: {exc}") from None
+        for name, (m, a) in rods.items():
+            if getattr(self, name) is None:
+                defaulted.add(name)
+                object.__setattr__(self, name, _rod(getattr(self, m), getattr(self, a)))
+        object.__setattr__(self, "_defaulted", frozenset(defaulted))
         _validate(self)
 
     @classmethod

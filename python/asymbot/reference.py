@@ -39,7 +39,9 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .errors import SingularityError, WorkspaceError
+import functools
+
+from .errors import AsymbotError, SingularityError, WorkspaceError
 from .params import Params
 
 __all__ = [
@@ -67,6 +69,8 @@ __all__ = [
 DET_TOL = 1e-6
 #: sin θ_H = s / a5 below which the parallelogram counts as singular (flat).
 PAR_TOL = 1e-6
+#: FK refuses circle centres closer than this times a2 (the Rust core's COINCIDENT_TOL)
+COINCIDENT_TOL = 1e-9
 #: The two mass models.
 MODELS = ("lumped", "distributed")
 #: Home pose q = (0 m, π/4 rad, π/4 rad).
@@ -105,14 +109,61 @@ def _states(name: str, v: Any, like: tuple[int, ...] | None = None) -> tuple[np.
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
         prefix = "" if single else f"sample {i}: "
-        err = ValueError(f"{prefix}{name} = {a2[i].tolist()} is not finite")
+        err = AsymbotError(f"{prefix}{name} = {a2[i].tolist()} is not finite")
+        err.nonfinite_input = True  # type: ignore[attr-defined]  # see _checked
         if not single:
-            err.index = i  # type: ignore[attr-defined]  # like AsymbotError.index
+            err.index = i
         raise err
     return a2, single
 
 
+def _head(v: Any, i: int) -> Any:
+    """The first i samples of a batched argument; anything else unchanged."""
+    if isinstance(v, (np.ndarray, list, tuple)):
+        a = np.asarray(v, dtype=float)
+        if a.ndim == 2:
+            return a[:i]
+    return v
+
+
+def _checked(fn: Callable[..., Any]) -> Callable[..., Any]:
+    """Makes a public function report the first offending sample of a batch, whatever the
+    check (input NaNs are found before the per-sample checks, so a batch is re-run on the
+    samples before the first NaN), and refuse non-finite results (overflow from huge finite
+    inputs)."""
+
+    @functools.wraps(fn)
+    def wrapper(p: Any, *args: Any, **kwargs: Any) -> Any:
+        try:
+            out = fn(p, *args, **kwargs)
+        except AsymbotError as exc:
+            i = exc.index
+            if getattr(exc, "nonfinite_input", False) and i:  # an earlier sample may fail otherwise
+                try:
+                    wrapper(p, *[_head(a, i) for a in args], **{k: _head(v, i) for k, v in kwargs.items()})
+                except AsymbotError as earlier:
+                    raise earlier from None
+            raise
+        parts = out if isinstance(out, tuple) else (out,)
+        for part in parts:
+            a = np.asarray(part)
+            if a.dtype.kind == "f" and not np.isfinite(a).all():
+                flat = a.reshape(a.shape[0], -1) if a.ndim >= 2 else a.reshape(1, -1)
+                i = int(np.flatnonzero(~np.isfinite(flat).all(axis=1))[0]) if a.ndim >= 2 else None
+                err = AsymbotError(
+                    ("" if i is None else f"sample {i}: ")
+                    + f"{fn.__name__}: the result is not finite: the inputs are too large for double precision"
+                )
+                err.index = i
+                raise err
+        return out
+
+    return wrapper
+
+
 def _model(model: Any) -> str:
+    if model is None:  # the default, as in the Rust core
+        return "lumped"
     if not isinstance(model, str) or model not in MODELS:
         raise ValueError(f"unknown model {model!r}; expected one of {', '.join(map(repr, MODELS))}")
     return model
@@ -203,9 +254,9 @@ def _fk_position(p: Params, q: np.ndarray, checks: _Checks) -> np.ndarray:
         ),
     )
     checks.add(
-        d2 == 0.0,
+        d2 <= (COINCIDENT_TOL * p.a2) ** 2,
         SingularityError,
-        lambda i: f"q = {q[i].tolist()}: the two circles of eq. 1 coincide (det Jx = 0)",
+        lambda i: f"q = {q[i].tolist()}: the two circles of eq. 1 (nearly) coincide (det Jx = 0)",
     )
     with np.errstate(invalid="ignore", divide="ignore"):
         k = np.sqrt(np.maximum(h2, 0.0) / d2) * np.where(dy >= 0.0, 1.0, -1.0)
@@ -245,7 +296,7 @@ def _configuration(p: Params, q: np.ndarray, single: bool) -> _Pose:
         pose = _assemble(p, q, x)
         rel = pose.det / (p.a2 * p.a2)
         checks.add(
-            ~(np.abs(rel) >= DET_TOL),
+            ~((np.abs(rel) >= DET_TOL) & (rel != 0.0)),
             SingularityError,
             lambda i: f"q = {q[i].tolist()} is singular: |det Jx| / a2^2 = {abs(rel[i]):.3g} < {DET_TOL}",
         )
@@ -434,6 +485,7 @@ def _tau(p: Params, pose: _Pose, mo: _Motion, model: str) -> np.ndarray:
 # --------------------------------------------------------------------------------------------
 
 
+@_checked
 def forward_kinematics(p: Params, q, qd=None, qdd=None):
     """Forward kinematics (eq. 1, working mode: larger-x3 root) and its rates (eq. 2).
 
@@ -475,6 +527,7 @@ def _unreachable(x: np.ndarray, limb: str, k: np.ndarray, R: np.ndarray) -> Call
     return message
 
 
+@_checked
 def inverse_kinematics(p: Params, x) -> np.ndarray:
     """Inverse kinematics q(x) (m, rad, rad) on the branch of the home pose.
 
@@ -518,6 +571,7 @@ def inverse_kinematics(p: Params, x) -> np.ndarray:
     return _out(q, single)
 
 
+@_checked
 def jacobians(p: Params, q) -> tuple[np.ndarray, np.ndarray]:
     """(Jx, Jq) of eq. 2 at q: Jx ẋ = Jq q̇, each (3, 3) or (N, 3, 3).
 
@@ -540,6 +594,7 @@ def jacobians(p: Params, q) -> tuple[np.ndarray, np.ndarray]:
     return _out(_jx(pose), single), _out(Jq, single)
 
 
+@_checked
 def constraint_residuals(p: Params, q, x) -> np.ndarray:
     """Residuals of eq. 1 at (q, x): [x1 − q1 (m), |E − C|² − a2² (m²), |F − D|² − a2² (m²)].
 
@@ -562,6 +617,7 @@ def constraint_residuals(p: Params, q, x) -> np.ndarray:
     return _out(r, single)
 
 
+@_checked
 def parallelogram_angle(p: Params, q, qd=None, qdd=None):
     """θ_H [rad] of the parallelogram bars (x2 = −a5 cos θ_H, s = a5 sin θ_H, θ_H ∈ (0, π)).
 
@@ -585,6 +641,7 @@ def parallelogram_angle(p: Params, q, qd=None, qdd=None):
     return _out(th, single), _out(thd, single), _out(thdd, single)
 
 
+@_checked
 def distal_bar_angular_velocities(p: Params, q, qd, qdd=None):
     """Angular velocities ω_CE, ω_DF [rad/s] of the distal bars (and ω̇ [rad/s²] with qdd).
 
@@ -604,6 +661,7 @@ def distal_bar_angular_velocities(p: Params, q, qd, qdd=None):
     return tuple(_out(r, single) for r in res)
 
 
+@_checked
 def distal_bar_angular_jacobians(p: Params, q) -> tuple[np.ndarray, np.ndarray]:
     """J_ω = ∂ω/∂q̇ of bars CE and DF (eq. 13: J_ωq + J_ωx Jx⁻¹ Jq), each (3, 3) or (N, 3, 3)."""
     p = _check_params(p)
@@ -620,6 +678,7 @@ def distal_bar_angular_jacobians(p: Params, q) -> tuple[np.ndarray, np.ndarray]:
 # --------------------------------------------------------------------------------------------
 
 
+@_checked
 def friction(p: Params, qd) -> np.ndarray:
     """Actuator friction τ_f = fv ∘ q̇ + fc ∘ sign(q̇) (sign(0) = 0), or fc ∘ tanh(q̇ / v_eps)
     when v_eps > 0 [N, N·m, N·m]; not in the paper, zero by default. Added by both models to
@@ -633,6 +692,7 @@ def friction(p: Params, qd) -> np.ndarray:
 
 
 
+@_checked
 def inverse_dynamics(p: Params, q, qd, qdd, model: str = "lumped") -> np.ndarray:
     """Actuator efforts τ = [τ1 N, τ2 N·m, τ3 N·m] for the motion (q, q̇, q̈).
 
@@ -655,23 +715,25 @@ def inverse_dynamics(p: Params, q, qd, qdd, model: str = "lumped") -> np.ndarray
     return _out(_tau(p, pose, mo, model), single)
 
 
+@_checked
 def mass_matrix(p: Params, q, model: str = "lumped") -> np.ndarray:
     """M(q) with τ = M(q) q̈ + h(q, q̇), from inverse_dynamics (linear in q̈): column j is
-    τ(q, 0, e_j) − τ(q, 0, 0). Units: kg, kg·m/rad, kg·m²/rad² by block. (3, 3) or (N, 3, 3)."""
+    τ(q, 0, e_j) with gravity left out (exact for any g). Units: kg, kg·m/rad, kg·m²/rad² by block. (3, 3) or (N, 3, 3)."""
     p = _check_params(p)
     model = _model(model)
     q2d, single = _states("q", q)
     pose = _configuration(p, q2d, single)
     z = np.zeros_like(q2d)
-    tau0 = _tau(p, pose, _motion(p, pose, z, z), model)
+    p0 = p.replace(g=0.0)  # without gravity (and no friction at rest) τ(q, 0, e_j) is column j
     M = np.empty((q2d.shape[0], 3, 3))
     for j in range(3):
         e = np.zeros_like(q2d)
         e[:, j] = 1.0
-        M[:, :, j] = _tau(p, pose, _motion(p, pose, z, e), model) - tau0
+        M[:, :, j] = _tau(p0, pose, _motion(p0, pose, z, e), model)
     return _out(M, single)
 
 
+@_checked
 def bias_forces(p: Params, q, qd, model: str = "lumped") -> np.ndarray:
     """h(q, q̇) = τ(q, q̇, 0): Coriolis, centrifugal, gravity and friction terms [N, N·m, N·m]."""
     p = _check_params(p)
@@ -682,6 +744,7 @@ def bias_forces(p: Params, q, qd, model: str = "lumped") -> np.ndarray:
     return _out(_tau(p, pose, _motion(p, pose, qd2d, np.zeros_like(q2d)), model), single)
 
 
+@_checked
 def kinetic_energy(p: Params, q, qd, model: str = "lumped"):
     """Kinetic energy T [J], written independently of the virtual-work formulas.
 
@@ -727,6 +790,7 @@ def kinetic_energy(p: Params, q, qd, model: str = "lumped"):
     return _out(T, single)
 
 
+@_checked
 def potential_energy(p: Params, q):
     """Gravitational potential V = −g Σ_b m_b p_b3 [J] (x3 down; zero at x3 = 0, h0 = 0).
 
@@ -817,6 +881,7 @@ def _appendix(p: Params, q, qd, qdd, fixes: frozenset = APPENDIX_FIXES) -> np.nd
     return _out(-np.stack([f1, f2, f3], axis=1), single)
 
 
+@_checked
 def inverse_dynamics_appendix_literal(p: Params, q, qd, qdd) -> np.ndarray:
     """τ = −f with the appendix's f1–f3 exactly as printed (lumped model) [N, N·m, N·m].
 

@@ -23,7 +23,29 @@ pub struct ComputedTorque {
     pub kd: Vector3<f64>,
 }
 
+fn finite(argument: &'static str, v: &Vector3<f64>) -> Result<(), Error> {
+    match v.iter().position(|c| !c.is_finite()) {
+        Some(component) => Err(Error::NonFinite { argument, component, value: v[component] }),
+        None => Ok(()),
+    }
+}
+
+fn check_dt(dt: f64) -> Result<(), Error> {
+    if dt.is_finite() && dt > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::InvalidParameter { name: "dt", value: dt, requirement: "finite and > 0" })
+    }
+}
+
 impl ComputedTorque {
+    /// A controller with the given gains, which must be finite.
+    pub fn new(mechanism: Mechanism, model: Model, kp: Vector3<f64>, kd: Vector3<f64>) -> Result<Self, Error> {
+        finite("kp", &kp)?;
+        finite("kd", &kd)?;
+        Ok(ComputedTorque { mechanism, model, kp, kd })
+    }
+
     /// Critically damped gains for a closed-loop natural frequency ω [rad/s]:
     /// K_p = ω², K_d = 2ω on every joint.
     pub fn critically_damped(mechanism: Mechanism, model: Model, omega: f64) -> Self {
@@ -44,6 +66,11 @@ impl ComputedTorque {
         qd_des: &Vector3<f64>,
         qdd_des: &Vector3<f64>,
     ) -> Result<Vector3<f64>, Error> {
+        finite("q", q)?;
+        finite("qd", qd)?;
+        finite("q_des", q_des)?;
+        finite("qd_des", qd_des)?;
+        finite("qdd_des", qdd_des)?;
         let a = qdd_des + self.kd.component_mul(&(qd_des - qd)) + self.kp.component_mul(&(q_des - q));
         self.mechanism.inverse_dynamics(self.model, q, qd, &a)
     }
@@ -75,6 +102,7 @@ impl PlantState {
 
 /// One classical RK4 step of length `dt` of the plant under a torque held constant over it.
 pub fn rk4_step(plant: &Mechanism, model: Model, s: &PlantState, tau: &Vector3<f64>, dt: f64) -> Result<PlantState, Error> {
+    check_dt(dt)?;
     let f = |q: &Vector3<f64>, qd: &Vector3<f64>| -> Result<(Vector3<f64>, Vector3<f64>), Error> {
         let (_, xd, _) = plant.forward_kinematics_motion(q, qd, &Vector3::zeros())?;
         Ok((plant.forward_dynamics(model, q, qd, tau)?, xd))
@@ -110,6 +138,7 @@ pub fn track(
     residual_out: &mut [f64],
 ) -> Result<(), BatchError> {
     let n = residual_out.len();
+    check_dt(dt).map_err(|error| BatchError { index: 0, error })?;
     assert!([q_des, qd_des, qdd_des].iter().all(|s| s.len() == 3 * n));
     assert!([&*q_out, &*qd_out, &*tau_out].iter().all(|s| s.len() == 3 * n));
     let row = |s: &[f64], i: usize| Vector3::new(s[3 * i], s[3 * i + 1], s[3 * i + 2]);
@@ -142,6 +171,7 @@ pub fn simulate(
     residual_out: &mut [f64],
 ) -> Result<(), BatchError> {
     let n = tau.len() / 3;
+    check_dt(dt).map_err(|error| BatchError { index: 0, error })?;
     assert!(q_out.len() == 3 * (n + 1) && qd_out.len() == 3 * (n + 1) && residual_out.len() == n + 1);
     let mut s = start;
     for i in 0..=n {

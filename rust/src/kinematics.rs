@@ -13,6 +13,10 @@ use crate::params::Params;
 /// Default threshold on |det Jx| / a2² below which a configuration counts as singular.
 pub const DEFAULT_SINGULAR_TOL: f64 = 1e-6;
 
+/// Forward kinematics refuses circle centres closer than this times a2 (coincident circles:
+/// the platform position would be decided by round-off).
+pub const COINCIDENT_TOL: f64 = 1e-9;
+
 /// Eq. 1: the three constraint residuals φ(q, x) [m, m², m²]; zero on the mechanism.
 pub fn constraint_residuals(p: &Params, q: &Vector3<f64>, x: &Vector3<f64>) -> Vector3<f64> {
     let (s2, c2) = q[1].sin_cos();
@@ -55,9 +59,9 @@ fn fk_from_trig(p: &Params, q1: f64, s2: f64, c2: f64, s3: f64, c3: f64) -> Resu
     if !(r2 > 0.0 && h2 >= 0.0) {
         return Err(Error::OutOfWorkspace { limb: Limb::Both, excess: -h2.min(r2) });
     }
-    if d2 == 0.0 {
-        // both circles coincide: the platform's (x2, x3) is undetermined
-        return Err(Error::Singular { quantity: "det Jx / a2^2", value: 0.0, tol: 0.0 });
+    if d2 <= (COINCIDENT_TOL * a2).powi(2) {
+        // the circles (nearly) coincide: (x2, x3) is undetermined, or decided by round-off
+        return Err(Error::Singular { quantity: "distance between the circle centres / a2", value: d2.sqrt() / a2, tol: COINCIDENT_TOL });
     }
     // unit normal to the line of centres with a positive x3 component (hanging below)
     let k = (h2 / d2).sqrt() * dy.signum();
@@ -141,10 +145,11 @@ impl Configuration {
         }
         let c = Self::from_trig(p, q, &x, sc2, sc3);
         let rel = c.det_jx / (p.a2() * p.a2());
-        if !(rel.abs() >= singular_tol) {
+        // exact zero is refused even with singular_tol = 0 (Jx⁻¹ does not exist)
+        if !(rel.abs() >= singular_tol && rel != 0.0) {
             return Err(Error::Singular { quantity: "det Jx / a2^2", value: rel, tol: singular_tol });
         }
-        if !(c.s / a5 >= singular_tol) {
+        if !(c.s / a5 >= singular_tol && c.s > 0.0) {
             return Err(Error::Singular { quantity: "parallelogram sin(theta_H)", value: c.s / a5, tol: singular_tol });
         }
         Ok(c)

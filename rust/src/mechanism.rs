@@ -76,9 +76,10 @@ impl Mechanism {
         qd: &Vector3<f64>,
         qdd: &Vector3<f64>,
     ) -> Result<(Vector3<f64>, Vector3<f64>, Vector3<f64>), Error> {
-        let c = self.configuration(q)?;
+        finite("q", q)?;
         finite("qd", qd)?;
         finite("qdd", qdd)?;
+        let c = self.configuration(q)?;
         let m = c.motion(&self.params, qd, qdd);
         Ok((c.x, checked("xd", m.xd)?, checked("xdd", m.xdd)?))
     }
@@ -103,21 +104,23 @@ impl Mechanism {
         qd: &Vector3<f64>,
         qdd: &Vector3<f64>,
     ) -> Result<Vector3<f64>, Error> {
-        let c = self.configuration(q)?;
+        finite("q", q)?;
         finite("qd", qd)?;
         finite("qdd", qdd)?;
+        let c = self.configuration(q)?;
         checked("tau", dynamics::inverse_dynamics(&self.params, model, &c, qd, qdd))
     }
 
     /// Joint-space mass matrix M(q) (SPD; units mix kg, kg·m, kg·m²).
     pub fn mass_matrix(&self, model: Model, q: &Vector3<f64>) -> Result<Matrix3<f64>, Error> {
-        Ok(dynamics::mass_matrix(&self.params, model, &self.configuration(q)?))
+        checked("M", dynamics::mass_matrix(&self.params, model, &self.configuration(q)?))
     }
 
     /// Bias forces h(q, q̇) = τ(q, q̇, 0).
     pub fn bias_forces(&self, model: Model, q: &Vector3<f64>, qd: &Vector3<f64>) -> Result<Vector3<f64>, Error> {
-        let c = self.configuration(q)?;
+        finite("q", q)?;
         finite("qd", qd)?;
+        let c = self.configuration(q)?;
         checked("h", dynamics::bias_forces(&self.params, model, &c, qd))
     }
 
@@ -129,9 +132,10 @@ impl Mechanism {
         qd: &Vector3<f64>,
         tau: &Vector3<f64>,
     ) -> Result<Vector3<f64>, Error> {
-        let c = self.configuration(q)?;
+        finite("q", q)?;
         finite("qd", qd)?;
         finite("tau", tau)?;
+        let c = self.configuration(q)?;
         checked("qdd", dynamics::forward_dynamics(&self.params, model, &c, qd, tau)?)
     }
 }

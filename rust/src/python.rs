@@ -46,22 +46,29 @@ fn batch_err(py: Python<'_>, e: BatchError) -> PyErr {
     to_pyerr(py, &e.error, Some(e.index))
 }
 
-fn parse_model(model: &str) -> PyResult<Model> {
+/// `model=` argument: "lumped" or "distributed" (None: the default); anything else is a
+/// ValueError.
+fn parse_model(model: Option<&Bound<'_, PyAny>>, default: Model) -> PyResult<Model> {
+    let Some(model) = model.filter(|m| !m.is_none()) else { return Ok(default) };
     model
-        .parse()
-        .map_err(|()| PyValueError::new_err(format!("model must be 'lumped' or 'distributed', got {model:?}")))
+        .extract::<String>()
+        .ok()
+        .and_then(|m| m.parse().ok())
+        .ok_or_else(|| PyValueError::new_err(format!("model must be 'lumped' or 'distributed', got {}", model.repr().map_or_else(|_| "?".into(), |r| r.to_string()))))
+}
+
+fn check_dt(dt: f64) -> PyResult<()> {
+    if dt.is_finite() && dt > 0.0 {
+        Ok(())
+    } else {
+        Err(PyValueError::new_err(format!("dt must be finite and > 0, got {dt}")))
+    }
 }
 
 /// Input rows: one sample of shape (3,) or a batch of shape (N, 3).
 struct Rows<'a> {
     data: Cow<'a, [f64]>,
     batch: Option<usize>,
-}
-
-impl Rows<'_> {
-    fn n(&self) -> usize {
-        self.batch.unwrap_or(1)
-    }
 }
 
 fn rows<'a>(name: &str, a: &'a ArrayIn<'_>) -> PyResult<Rows<'a>> {
@@ -106,48 +113,38 @@ fn output<'py>(py: Python<'py>, batch: Option<usize>, tail: &[usize]) -> Bound<'
     PyArray::zeros(py, IxDyn(&dims), false)
 }
 
-/// Runs `f` over the samples with the GIL released for long batches.
-fn run<F>(py: Python<'_>, n: usize, f: F) -> PyResult<()>
+/// Runs `f` over the samples of `batch` (None: one (3,) sample, which reports no index) with
+/// the GIL released for long batches.
+fn run<F>(py: Python<'_>, batch: Option<usize>, f: F) -> PyResult<()>
 where
     F: FnOnce() -> Result<(), BatchError> + Send,
 {
-    let res = if n >= RELEASE_GIL_FROM { py.detach(f) } else { f() };
-    res.map_err(|e| {
-        // a single (3,) sample reports no index
-        if n == 1 {
-            to_pyerr(py, &e.error, None)
-        } else {
-            batch_err(py, e)
-        }
+    let res = if batch.unwrap_or(1) >= RELEASE_GIL_FROM { py.detach(f) } else { f() };
+    res.map_err(|e| match batch {
+        None => to_pyerr(py, &e.error, None),
+        Some(_) => batch_err(py, e),
     })
 }
 
+fn parameter_error(py: Python<'_>, msg: String) -> PyErr {
+    py.import("asymbot.errors")
+        .and_then(|m| m.getattr("ParameterError"))
+        .and_then(|c| Ok(PyErr::from_type(c.cast_into::<PyType>()?, msg.clone())))
+        .unwrap_or_else(|_| PyValueError::new_err(msg))
+}
+
+/// Validated parameters from an `asymbot.Params` (or any object with its fields).
 fn params_from(obj: &Bound<'_, PyAny>) -> PyResult<Params> {
+    let py = obj.py();
     let mut raw = RawParams::default();
-    let dict = obj.cast::<PyDict>().ok();
     for &name in FIELD_NAMES {
-        let v = match &dict {
-            Some(d) => match d.get_item(name)? {
-                Some(v) => v,
-                None => continue,
-            },
-            None => obj.getattr(name)?,
-        };
-        raw.set(name, v.extract::<f64>()?);
+        let v = obj.getattr(name).map_err(|_| {
+            parameter_error(py, format!("params must be an asymbot.Params or a mapping of its fields; {} has no field {name}", obj.get_type().name().map_or_else(|_| "?".into(), |n| n.to_string())))
+        })?;
+        let v = v.extract::<f64>().map_err(|_| parameter_error(py, format!("parameter {name} must be a real number, got {v}")))?;
+        raw.set(name, v);
     }
-    if let Some(d) = dict {
-        for k in d.keys() {
-            let k: String = k.extract()?;
-            if !FIELD_NAMES.contains(&k.as_str()) {
-                return Err(to_pyerr(
-                    obj.py(),
-                    &Error::InvalidParameter { name: "(unknown key)", value: f64::NAN, requirement: "a field name" },
-                    None,
-                ));
-            }
-        }
-    }
-    Params::new(raw).map_err(|e| to_pyerr(obj.py(), &e, None))
+    Params::new(raw).map_err(|e| to_pyerr(py, &e, None))
 }
 
 /// The mechanism with its parameters. Every method takes one sample of shape (3,) or a
@@ -168,9 +165,13 @@ impl PyMechanism {
     #[new]
     #[pyo3(signature = (params = None, singular_tol = crate::kinematics::DEFAULT_SINGULAR_TOL))]
     fn new(py: Python<'_>, params: Option<Bound<'_, PyAny>>, singular_tol: f64) -> PyResult<Self> {
+        let cls = py.import("asymbot.params")?.getattr("Params")?;
         let params = match params {
+            None => cls.call_method0("paper")?,
+            // a mapping goes through Params, which fills the defaults (slender-rod inertias of
+            // the given masses and lengths) and names unknown keys
+            Some(p) if p.cast::<PyDict>().is_ok() => cls.call_method1("from_mapping", (p,))?,
             Some(p) => p,
-            None => py.import("asymbot.params")?.getattr("Params")?.call_method0("paper")?,
         };
         let inner = Mechanism::new(params_from(&params)?)
             .with_singular_tol(singular_tol)
@@ -198,7 +199,7 @@ impl PyMechanism {
     /// torque sequence tau (N, 3), each row held over one step of dt [s] (RK4). Returns the
     /// N + 1 states from (q0, qd0) on, (N + 1, 3) each, and the eq. 1 residual of the
     /// end-effector position integrated alongside, (N + 1,) [m²].
-    #[pyo3(signature = (q0, qd0, tau, dt, model = "lumped"))]
+    #[pyo3(signature = (q0, qd0, tau, dt, model = None))]
     fn simulate<'py>(
         &self,
         py: Python<'py>,
@@ -206,9 +207,10 @@ impl PyMechanism {
         qd0: ArrayIn<'py>,
         tau: ArrayIn<'py>,
         dt: f64,
-        model: &str,
+        model: Option<Bound<'_, PyAny>>,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        let (m, model) = (self.inner, parse_model(model)?);
+        let (m, model) = (self.inner, parse_model(model.as_ref(), Model::Lumped)?);
+        check_dt(dt)?;
         let start = start_state(py, &m, vec3("q0", &q0)?, vec3("qd0", &qd0)?)?;
         let tau = rows("tau", &tau)?;
         let n = tau.batch.ok_or_else(|| PyValueError::new_err("tau must have shape (N, 3)"))?;
@@ -216,7 +218,7 @@ impl PyMechanism {
         {
             let (mut a, mut b, mut c) = (q.readwrite(), qd.readwrite(), res.readwrite());
             let (a, b, c) = (a.as_slice_mut()?, b.as_slice_mut()?, c.as_slice_mut()?);
-            run(py, n + 1, || control::simulate(&m, model, start, dt, &tau.data, [a, b], c))?;
+            run(py, Some(n + 1), || control::simulate(&m, model, start, dt, &tau.data, [a, b], c))?;
         }
         PyTuple::new(py, [q, qd, res])
     }
@@ -238,7 +240,7 @@ impl PyMechanism {
                 {
                     let mut xw = x.readwrite();
                     let xs = xw.as_slice_mut()?;
-                    run(py, q.n(), || m.forward_kinematics_batch(&q.data, xs))?;
+                    run(py, q.batch, || m.forward_kinematics_batch(&q.data, xs))?;
                 }
                 Ok(x.into_any())
             }
@@ -250,7 +252,7 @@ impl PyMechanism {
                     let mut w = outs.each_ref().map(|o| o.readwrite());
                     let [a, b, c] = &mut w;
                     let (a, b, c) = (a.as_slice_mut()?, b.as_slice_mut()?, c.as_slice_mut()?);
-                    run(py, q.n(), || m.forward_kinematics_motion_batch(&q.data, &qd.data, &qdd.data, [a, b, c]))?;
+                    run(py, q.batch, || m.forward_kinematics_motion_batch(&q.data, &qd.data, &qdd.data, [a, b, c]))?;
                 }
                 Ok(PyTuple::new(py, outs)?.into_any())
             }
@@ -266,7 +268,7 @@ impl PyMechanism {
         {
             let mut qw = q.readwrite();
             let qs = qw.as_slice_mut()?;
-            run(py, x.n(), || m.inverse_kinematics_batch(&x.data, qs))?;
+            run(py, x.batch, || m.inverse_kinematics_batch(&x.data, qs))?;
         }
         Ok(q.into_any())
     }
@@ -279,80 +281,80 @@ impl PyMechanism {
         {
             let (mut a, mut b) = (jx.readwrite(), jq.readwrite());
             let (a, b) = (a.as_slice_mut()?, b.as_slice_mut()?);
-            run(py, q.n(), || m.jacobians_batch(&q.data, a, b))?;
+            run(py, q.batch, || m.jacobians_batch(&q.data, a, b))?;
         }
         PyTuple::new(py, [jx, jq])
     }
 
     /// inverse_dynamics(q, qd, qdd, model="lumped") -> tau [N, N·m, N·m].
-    #[pyo3(signature = (q, qd, qdd, model = "lumped"))]
+    #[pyo3(signature = (q, qd, qdd, model = None))]
     fn inverse_dynamics<'py>(
         &self,
         py: Python<'py>,
         q: ArrayIn<'py>,
         qd: ArrayIn<'py>,
         qdd: ArrayIn<'py>,
-        model: &str,
+        model: Option<Bound<'_, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let (m, model) = (self.inner, parse_model(model)?);
+        let (m, model) = (self.inner, parse_model(model.as_ref(), Model::Lumped)?);
         let (q, qd, qdd) = (rows("q", &q)?, rows("qd", &qd)?, rows("qdd", &qdd)?);
         same_shape(&["q", "qd", "qdd"], &[&q, &qd, &qdd])?;
         let tau = output(py, q.batch, &[3]);
         {
             let mut w = tau.readwrite();
             let ts = w.as_slice_mut()?;
-            run(py, q.n(), || m.inverse_dynamics_batch(model, &q.data, &qd.data, &qdd.data, ts))?;
+            run(py, q.batch, || m.inverse_dynamics_batch(model, &q.data, &qd.data, &qdd.data, ts))?;
         }
         Ok(tau.into_any())
     }
 
     /// mass_matrix(q, model="lumped") -> M, (3, 3) or (N, 3, 3), symmetric positive definite.
-    #[pyo3(signature = (q, model = "lumped"))]
-    fn mass_matrix<'py>(&self, py: Python<'py>, q: ArrayIn<'py>, model: &str) -> PyResult<Bound<'py, PyAny>> {
-        let (m, model) = (self.inner, parse_model(model)?);
+    #[pyo3(signature = (q, model = None))]
+    fn mass_matrix<'py>(&self, py: Python<'py>, q: ArrayIn<'py>, model: Option<Bound<'_, PyAny>>) -> PyResult<Bound<'py, PyAny>> {
+        let (m, model) = (self.inner, parse_model(model.as_ref(), Model::Lumped)?);
         let q = rows("q", &q)?;
         let mm = output(py, q.batch, &[3, 3]);
         {
             let mut w = mm.readwrite();
             let ms = w.as_slice_mut()?;
-            run(py, q.n(), || m.mass_matrix_batch(model, &q.data, ms))?;
+            run(py, q.batch, || m.mass_matrix_batch(model, &q.data, ms))?;
         }
         Ok(mm.into_any())
     }
 
     /// bias_forces(q, qd, model="lumped") -> h = tau(q, qd, 0): gravity, Coriolis, centrifugal.
-    #[pyo3(signature = (q, qd, model = "lumped"))]
-    fn bias_forces<'py>(&self, py: Python<'py>, q: ArrayIn<'py>, qd: ArrayIn<'py>, model: &str) -> PyResult<Bound<'py, PyAny>> {
-        let (m, model) = (self.inner, parse_model(model)?);
+    #[pyo3(signature = (q, qd, model = None))]
+    fn bias_forces<'py>(&self, py: Python<'py>, q: ArrayIn<'py>, qd: ArrayIn<'py>, model: Option<Bound<'_, PyAny>>) -> PyResult<Bound<'py, PyAny>> {
+        let (m, model) = (self.inner, parse_model(model.as_ref(), Model::Lumped)?);
         let (q, qd) = (rows("q", &q)?, rows("qd", &qd)?);
         same_shape(&["q", "qd"], &[&q, &qd])?;
         let h = output(py, q.batch, &[3]);
         {
             let mut w = h.readwrite();
             let hs = w.as_slice_mut()?;
-            run(py, q.n(), || m.bias_forces_batch(model, &q.data, &qd.data, hs))?;
+            run(py, q.batch, || m.bias_forces_batch(model, &q.data, &qd.data, hs))?;
         }
         Ok(h.into_any())
     }
 
     /// forward_dynamics(q, qd, tau, model="lumped") -> qdd = M⁻¹(tau − h).
-    #[pyo3(signature = (q, qd, tau, model = "lumped"))]
+    #[pyo3(signature = (q, qd, tau, model = None))]
     fn forward_dynamics<'py>(
         &self,
         py: Python<'py>,
         q: ArrayIn<'py>,
         qd: ArrayIn<'py>,
         tau: ArrayIn<'py>,
-        model: &str,
+        model: Option<Bound<'_, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let (m, model) = (self.inner, parse_model(model)?);
+        let (m, model) = (self.inner, parse_model(model.as_ref(), Model::Lumped)?);
         let (q, qd, tau) = (rows("q", &q)?, rows("qd", &qd)?, rows("tau", &tau)?);
         same_shape(&["q", "qd", "tau"], &[&q, &qd, &tau])?;
         let qdd = output(py, q.batch, &[3]);
         {
             let mut w = qdd.readwrite();
             let s = w.as_slice_mut()?;
-            run(py, q.n(), || m.forward_dynamics_batch(model, &q.data, &qd.data, &tau.data, s))?;
+            run(py, q.batch, || m.forward_dynamics_batch(model, &q.data, &qd.data, &tau.data, s))?;
         }
         Ok(qdd.into_any())
     }
@@ -390,21 +392,18 @@ struct PyComputedTorque {
 #[pymethods]
 impl PyComputedTorque {
     #[new]
-    #[pyo3(signature = (mechanism, model = "lumped", kp = None, kd = None))]
+    #[pyo3(signature = (mechanism, model = None, kp = None, kd = None))]
     fn new(
         py: Python<'_>,
         mechanism: PyRef<'_, PyMechanism>,
-        model: &str,
+        model: Option<Bound<'_, PyAny>>,
         kp: Option<Bound<'_, PyAny>>,
         kd: Option<Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let mut inner = ComputedTorque::critically_damped(mechanism.inner, parse_model(model)?, 2.0 * std::f64::consts::PI * 20.0);
-        if let Some(kp) = kp {
-            inner.kp = gains(py, "kp", &kp)?;
-        }
-        if let Some(kd) = kd {
-            inner.kd = gains(py, "kd", &kd)?;
-        }
+        let default = ComputedTorque::critically_damped(mechanism.inner, parse_model(model.as_ref(), Model::Lumped)?, 2.0 * std::f64::consts::PI * 20.0);
+        let kp = match kp { Some(k) => gains(py, "kp", &k)?, None => default.kp };
+        let kd = match kd { Some(k) => gains(py, "kd", &k)?, None => default.kd };
+        let inner = ComputedTorque::new(default.mechanism, default.model, kp, kd).map_err(|e| to_pyerr(py, &e, None))?;
         Ok(PyComputedTorque { inner })
     }
 
@@ -444,7 +443,7 @@ impl PyComputedTorque {
     /// the plant (a Mechanism, integrated by RK4 under zero-order hold) starts at (q0, qd0),
     /// by default the reference's first sample. Returns the plant's q, qd and the commands
     /// tau, (N, 3) each, and the eq. 1 drift (N,) [m²].
-    #[pyo3(signature = (plant, q_des, qd_des, qdd_des, dt, plant_model = "distributed", q0 = None, qd0 = None))]
+    #[pyo3(signature = (plant, q_des, qd_des, qdd_des, dt, plant_model = None, q0 = None, qd0 = None))]
     #[allow(clippy::too_many_arguments)]
     fn track<'py>(
         &self,
@@ -454,20 +453,23 @@ impl PyComputedTorque {
         qd_des: ArrayIn<'py>,
         qdd_des: ArrayIn<'py>,
         dt: f64,
-        plant_model: &str,
+        plant_model: Option<Bound<'_, PyAny>>,
         q0: Option<ArrayIn<'py>>,
         qd0: Option<ArrayIn<'py>>,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        let (ctrl, pm, plant_model) = (self.inner, plant.inner, parse_model(plant_model)?);
+        let (ctrl, pm, plant_model) = (self.inner, plant.inner, parse_model(plant_model.as_ref(), Model::Distributed)?);
         let (qr, qdr, qddr) = (rows("q_des", &q_des)?, rows("qd_des", &qd_des)?, rows("qdd_des", &qdd_des)?);
         same_shape(&["q_des", "qd_des", "qdd_des"], &[&qr, &qdr, &qddr])?;
         let n = qr.batch.ok_or_else(|| PyValueError::new_err("q_des must have shape (N, 3)"))?;
-        if n == 0 {
-            return Err(PyValueError::new_err("the reference is empty"));
-        }
-        let first = |r: &Rows<'_>| nalgebra::Vector3::new(r.data[0], r.data[1], r.data[2]);
-        let q0 = match q0 { Some(a) => vec3("q0", &a)?, None => first(&qr) };
-        let qd0 = match qd0 { Some(a) => vec3("qd0", &a)?, None => first(&qdr) };
+        check_dt(dt)?;
+        let first = |r: &Rows<'_>, name: &str| -> PyResult<nalgebra::Vector3<f64>> {
+            if r.data.len() < 3 {
+                return Err(PyValueError::new_err(format!("the reference is empty: give {name}")));
+            }
+            Ok(nalgebra::Vector3::new(r.data[0], r.data[1], r.data[2]))
+        };
+        let q0 = match q0 { Some(a) => vec3("q0", &a)?, None => first(&qr, "q0")? };
+        let qd0 = match qd0 { Some(a) => vec3("qd0", &a)?, None => first(&qdr, "qd0")? };
         let start = start_state(py, &pm, q0, qd0)?;
         let outs = [0, 1, 2].map(|_| output(py, Some(n), &[3]));
         let res = output(py, Some(n), &[]);
@@ -476,7 +478,7 @@ impl PyComputedTorque {
             let mut rw = res.readwrite();
             let [a, b, c] = &mut w;
             let (a, b, c, r) = (a.as_slice_mut()?, b.as_slice_mut()?, c.as_slice_mut()?, rw.as_slice_mut()?);
-            run(py, n, || control::track(&ctrl, &pm, plant_model, start, dt, [&qr.data, &qdr.data, &qddr.data], [a, b, c], r))?;
+            run(py, Some(n), || control::track(&ctrl, &pm, plant_model, start, dt, [&qr.data, &qdr.data, &qddr.data], [a, b, c], r))?;
         }
         let [a, b, c] = outs;
         PyTuple::new(py, [a, b, c, res])

@@ -11,7 +11,11 @@ def load_params(path: str | None) -> Params | None:
     read raises ``ParameterError`` (a ``ValueError``: the command line reports it, exit code 2)."""
     if not path:
         return None
+    import tomllib
+
     try:
         return Params.from_toml(path)
     except OSError as exc:
         raise ParameterError(f"cannot read parameter file {path}: {exc.strerror or exc}") from exc
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ParameterError(f"parameter file {path} is not valid TOML: {exc}") from exc

@@ -9,9 +9,10 @@ use super::Forces;
 use crate::kinematics::{Configuration, Motion};
 use crate::params::Params;
 
-/// K1…K6 of the appendix, as K_q = (K1, K2, K3) and F_x = (0, K4 + K5, K6).
-pub(crate) fn forces(p: &Params, c: &Configuration, m: &Motion, qd: &Vector3<f64>, qdd: &Vector3<f64>) -> Forces {
-    let (a1, g) = (p.a1(), p.g());
+/// K1…K6 of the appendix, as K_q = (K1, K2, K3) and F_x = (0, K4 + K5, K6), with gravity
+/// `g` (p.g(), or 0 for the mass matrix).
+pub(crate) fn forces(p: &Params, c: &Configuration, m: &Motion, qd: &Vector3<f64>, qdd: &Vector3<f64>, g: f64) -> Forces {
+    let a1 = p.a1();
     let (m1, m2, m3, m4, m5, m6, load) = (p.m1(), p.m2(), p.m3(), p.m4(), p.m5(), p.m6(), p.M());
     let (s2, c2) = c.sc2;
     let (s3, c3) = c.sc3;

@@ -56,11 +56,11 @@ pub fn inverse_dynamics(
     qdd: &Vector3<f64>,
 ) -> Vector3<f64> {
     let m = c.motion(p, qd, qdd);
-    forces_to_tau(c, &forces(p, model, c, &m, qd, qdd)) + p.friction(qd)
+    forces_to_tau(c, &forces(p, model, c, &m, qd, qdd, p.g())) + p.friction(qd)
 }
 
-fn forces(p: &Params, model: Model, c: &Configuration, m: &Motion, qd: &Vector3<f64>, qdd: &Vector3<f64>) -> Forces {
-    let mut f = lumped::forces(p, c, m, qd, qdd);
+fn forces(p: &Params, model: Model, c: &Configuration, m: &Motion, qd: &Vector3<f64>, qdd: &Vector3<f64>, g: f64) -> Forces {
+    let mut f = lumped::forces(p, c, m, qd, qdd, g);
     if model == Model::Distributed {
         distributed::add_rotational_inertia(p, c, m, qdd, &mut f);
     }
@@ -84,15 +84,16 @@ pub fn bias_forces(p: &Params, model: Model, c: &Configuration, qd: &Vector3<f64
     inverse_dynamics(p, model, c, qd, &Vector3::zeros())
 }
 
-/// Joint-space mass matrix M(q), column i = τ(q, 0, e_i) − G(q) (τ is linear in q̈).
+/// Joint-space mass matrix M(q): column j is τ(q, 0, e_j) without gravity (τ is linear in
+/// q̈; leaving gravity out rather than subtracting it keeps M exact for any g).
 /// Symmetric positive definite away from singularities.
 pub fn mass_matrix(p: &Params, model: Model, c: &Configuration) -> Matrix3<f64> {
-    let g = gravity_forces(p, model, c);
     let z = Vector3::zeros();
-    Matrix3::from_fn(|i, j| {
+    let columns = [0, 1, 2].map(|j| {
         let e = Vector3::ith(j, 1.0);
-        (inverse_dynamics(p, model, c, &z, &e) - g)[i]
-    })
+        forces_to_tau(c, &forces(p, model, c, &c.motion(p, &z, &e), &z, &e, 0.0))
+    });
+    Matrix3::from_columns(&columns)
 }
 
 /// Forward dynamics: q̈ = M(q)⁻¹ (τ − h(q, q̇)), solved by Cholesky.
