@@ -124,10 +124,8 @@ pub struct Configuration {
     pub jq: Vector3<f64>,
     /// det Jx [m²]
     pub det_jx: f64,
-    /// Jx⁻¹, in closed form
-    pub jx_inv: Matrix3<f64>,
-    /// J_xq = Jx⁻¹ Jq (eq. 5a), in closed form
-    pub jxq: Matrix3<f64>,
+    /// 1 / det Jx [1/m²]
+    pub inv_det_jx: f64,
     /// s = √(a5² − x2²) [m]: height of the parallelogram (eq. 5f)
     pub s: f64,
 }
@@ -144,12 +142,12 @@ impl Configuration {
             return Err(Error::OutOfWorkspace { limb: Limb::Central, excess: x[1].abs() - a5 });
         }
         let c = Self::from_trig(p, q, &x, sc2, sc3);
-        let rel = c.det_jx / (p.a2() * p.a2());
+        let a22 = p.a2() * p.a2();
         // exact zero is refused even with singular_tol = 0 (Jx⁻¹ does not exist)
-        if !(rel.abs() >= singular_tol && rel != 0.0) {
-            return Err(Error::Singular { quantity: "det Jx / a2^2", value: rel, tol: singular_tol });
+        if !(c.det_jx.abs() >= singular_tol * a22 && c.det_jx != 0.0) {
+            return Err(Error::Singular { quantity: "det Jx / a2^2", value: c.det_jx / a22, tol: singular_tol });
         }
-        if !(c.s / a5 >= singular_tol && c.s > 0.0) {
+        if !(c.s >= singular_tol * a5 && c.s > 0.0) {
             return Err(Error::Singular { quantity: "parallelogram sin(theta_H)", value: c.s / a5, tol: singular_tol });
         }
         Ok(c)
@@ -168,21 +166,35 @@ impl Configuration {
         let w = Vector3::new(x[0], x[1] - dl - a1 * c3, x[2] - a1 * s3);
         let jq = Vector3::new(1.0, a1 * (u[1] * s2 + u[2] * c2), a1 * (-w[1] * s3 + w[2] * c3));
         let det_jx = u[1] * w[2] - u[2] * w[1];
-        let jx_inv = Self::jx_inv(x[0], &u, &w, det_jx);
-        // J_xq = Jx⁻¹·diag(Jq): scale the columns
-        let jxq = Matrix3::from_columns(&[jx_inv.column(0).into(), jx_inv.column(1) * jq[1], jx_inv.column(2) * jq[2]]);
         let s = (p.a5() * p.a5() - x[1] * x[1]).max(0.0).sqrt();
-        Configuration { q: *q, x: *x, sc2, sc3, u, w, jq, det_jx, jx_inv, jxq, s }
+        Configuration { q: *q, x: *x, sc2, sc3, u, w, jq, det_jx, inv_det_jx: 1.0 / det_jx, s }
     }
 
-    /// Jx⁻¹ in closed form: Jx = [[1, 0, 0], [x1, u2, u3], [x1, w2, w3]].
-    fn jx_inv(x1: f64, u: &Vector3<f64>, w: &Vector3<f64>, det: f64) -> Matrix3<f64> {
-        let k = 1.0 / det;
-        Matrix3::new(
-            1.0, 0.0, 0.0,
-            x1 * (u[2] - w[2]) * k, w[2] * k, -u[2] * k,
-            x1 * (w[1] - u[1]) * k, -w[1] * k, u[1] * k,
-        )
+    /// Jx⁻¹·v in closed form, Jx = [[1, 0, 0], [x1, u2, u3], [x1, w2, w3]] (no 3×3 inverse).
+    #[inline(always)]
+    pub fn jx_solve(&self, v: &Vector3<f64>) -> Vector3<f64> {
+        let (u, w, k) = (&self.u, &self.w, self.inv_det_jx);
+        let (r1, r2) = (v[1] - self.x[0] * v[0], v[2] - self.x[0] * v[0]);
+        Vector3::new(v[0], (w[2] * r1 - u[2] * r2) * k, (u[1] * r2 - w[1] * r1) * k)
+    }
+
+    /// Jx⁻ᵀ·f in closed form.
+    #[inline(always)]
+    pub fn jx_solve_transposed(&self, f: &Vector3<f64>) -> Vector3<f64> {
+        let (u, w, k) = (&self.u, &self.w, self.inv_det_jx);
+        let (z1, z2) = ((w[2] * f[1] - w[1] * f[2]) * k, (u[1] * f[2] - u[2] * f[1]) * k);
+        Vector3::new(f[0] - self.x[0] * (z1 + z2), z1, z2)
+    }
+
+    /// J_xq = Jx⁻¹·Jq (eq. 5a), in closed form.
+    pub fn jxq(&self) -> Matrix3<f64> {
+        Matrix3::from_columns(&[0, 1, 2].map(|j| self.jx_solve(&Vector3::ith(j, self.jq[j]))))
+    }
+
+    /// J_xqᵀ·f = Jq·Jx⁻ᵀ·f (Jq is diagonal): maps a force on x to the actuators.
+    #[inline(always)]
+    pub fn jxq_tr_mul(&self, f: &Vector3<f64>) -> Vector3<f64> {
+        self.jq.component_mul(&self.jx_solve_transposed(f))
     }
 
     /// Jx of eq. 2.
@@ -208,14 +220,14 @@ impl Configuration {
         let dd = td * qd[2];
         let cdd = tc * qdd[1] + Vector3::new(0.0, a1 * c2, -a1 * s2) * (qd[1] * qd[1]);
         let ddd = td * qdd[2] + Vector3::new(0.0, -a1 * c3, -a1 * s3) * (qd[2] * qd[2]);
-        let xd = self.jxq * qd;
+        let xd = self.jx_solve(&self.jq.component_mul(qd));
         // d/dt of |E − C|² = a2²:  u·ẍ = u·C̈ − |ẋ − Ċ|²  (and likewise for w)
         let rhs = Vector3::new(
             qdd[0],
             self.u.dot(&cdd) - (xd - cd).norm_squared(),
             self.w.dot(&ddd) - (xd - dd).norm_squared(),
         );
-        let xdd = self.jx_inv * rhs;
+        let xdd = self.jx_solve(&rhs);
         Motion { xd, xdd, tc, td, cd, dd, cdd, ddd }
     }
 }

@@ -17,6 +17,10 @@ macro_rules! params {
         #[derive(Clone, Copy, Debug, PartialEq)]
         pub struct Params {
             raw: RawParams,
+            /// mass sums of K1…K6, computed once here rather than per sample
+            pub(crate) sums: crate::dynamics::MassSums,
+            /// whether any friction coefficient is nonzero
+            has_friction: bool,
         }
 
         #[allow(non_snake_case)]
@@ -157,12 +161,17 @@ impl Params {
         if gap >= raw.a2 {
             return Err(Error::CannotAssemble { gap, a2: raw.a2 });
         }
-        Ok(Params { raw })
+        Ok(Params::from_valid(raw))
+    }
+
+    fn from_valid(raw: RawParams) -> Self {
+        let has_friction = [raw.fv1, raw.fv2, raw.fv3, raw.fc1, raw.fc2, raw.fc3].iter().any(|&f| f != 0.0);
+        Params { raw, sums: crate::dynamics::MassSums::new(&raw), has_friction }
     }
 
     /// Table 1 of the paper in SI units, with uniform slender-rod inertias.
     pub fn paper() -> Self {
-        Params { raw: RawParams::default() }
+        Params::from_valid(RawParams::default())
     }
 
     /// The raw values, e.g. to change some and validate again.
@@ -173,6 +182,9 @@ impl Params {
     /// Actuator friction at rates q̇: fv∘q̇ + fc∘sign(q̇), or fc∘tanh(q̇/v_eps) when
     /// v_eps > 0 [N, N·m, N·m]. Not in the paper (its named refinement); zero by default.
     pub fn friction(&self, qd: &nalgebra::Vector3<f64>) -> nalgebra::Vector3<f64> {
+        if !self.has_friction {
+            return nalgebra::Vector3::zeros();
+        }
         let r = &self.raw;
         let coulomb = |v: f64| if r.v_eps > 0.0 { (v / r.v_eps).tanh() } else if v == 0.0 { 0.0 } else { v.signum() };
         nalgebra::Vector3::new(

@@ -7,35 +7,61 @@ use nalgebra::Vector3;
 
 use super::Forces;
 use crate::kinematics::{Configuration, Motion};
-use crate::params::Params;
+use crate::params::{Params, RawParams};
+
+/// The sums of masses and lengths in K1…K6, computed once per parameter set.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MassSums {
+    /// K1's mass: m2/2 + m3 + m4 + m5 + m6 + M (erratum 3: printed m2/4)
+    k1: f64,
+    /// m1 + m2
+    m12: f64,
+    /// a1²/4
+    a1sq_4: f64,
+    /// m2·a1/4
+    m2a1_4: f64,
+    /// K4's mass on ẍ2: m2/2 + m3 + m5/4 + m6 + M
+    k4: f64,
+    /// K5's inertial mass m5/4 + m6 and gravitational mass m5/2 + m6
+    k5: (f64, f64),
+    /// K6's inertial mass m2/2 + m3 + M and gravitational mass m2 + m3 + M
+    k6: (f64, f64),
+}
+
+impl MassSums {
+    pub(crate) fn new(r: &RawParams) -> Self {
+        MassSums {
+            k1: 0.5 * r.m2 + r.m3 + r.m4 + r.m5 + r.m6 + r.M,
+            m12: r.m1 + r.m2,
+            a1sq_4: 0.25 * r.a1 * r.a1,
+            m2a1_4: 0.25 * r.m2 * r.a1,
+            k4: 0.5 * r.m2 + r.m3 + 0.25 * r.m5 + r.m6 + r.M,
+            k5: (0.25 * r.m5 + r.m6, 0.5 * r.m5 + r.m6),
+            k6: (0.5 * r.m2 + r.m3 + r.M, r.m2 + r.m3 + r.M),
+        }
+    }
+}
 
 /// K1…K6 of the appendix, as K_q = (K1, K2, K3) and F_x = (0, K4 + K5, K6), with gravity
 /// `g` (p.g(), or 0 for the mass matrix).
 pub(crate) fn forces(p: &Params, c: &Configuration, m: &Motion, qd: &Vector3<f64>, qdd: &Vector3<f64>, g: f64) -> Forces {
-    let a1 = p.a1();
-    let (m1, m2, m3, m4, m5, m6, load) = (p.m1(), p.m2(), p.m3(), p.m4(), p.m5(), p.m6(), p.M());
+    let (a1, ms) = (p.a1(), &p.sums);
     let (s2, c2) = c.sc2;
     let (s3, c3) = c.sc3;
     let (x2, s) = (c.x[1], c.s);
     let (xd2, xdd) = (m.xd[1], m.xdd);
     let (q2d2, q3d2) = (qd[1] * qd[1], qd[2] * qd[2]);
+    let ga1_2 = 0.5 * g * a1;
 
-    // Erratum 3: the distal bars contribute m2/2 (two bars, a quarter each); printed m2/4.
-    let k1 = (0.5 * m2 + m3 + m4 + m5 + m6 + load) * qdd[0];
-    let k2 = (m1 + m2) * (0.25 * a1 * a1 * qdd[1] - 0.5 * g * a1 * c2)
-        + 0.25 * m2 * a1 * (xdd[1] * s2 + xdd[2] * c2);
+    // Erratum 3 (in ms.k1): the distal bars contribute m2/2 (two bars, a quarter each); printed m2/4.
+    let k1 = ms.k1 * qdd[0];
+    let k2 = ms.m12 * (ms.a1sq_4 * qdd[1] - ga1_2 * c2) + ms.m2a1_4 * (xdd[1] * s2 + xdd[2] * c2);
     // Erratum 5: printed as a second "K2".
-    let k3 = (m1 + m2) * (0.25 * a1 * a1 * qdd[2] - 0.5 * g * a1 * c3)
-        + 0.25 * m2 * a1 * (-xdd[1] * s3 + xdd[2] * c3);
-    let k4 = 0.25 * m2 * a1 * (qdd[1] * s2 + q2d2 * c2 - qdd[2] * s3 - q3d2 * c3)
-        + (0.5 * m2 + m3 + 0.25 * m5 + m6 + load) * xdd[1];
+    let k3 = ms.m12 * (ms.a1sq_4 * qdd[2] - ga1_2 * c3) + ms.m2a1_4 * (-xdd[1] * s3 + xdd[2] * c3);
+    let k4 = ms.m2a1_4 * (qdd[1] * s2 + q2d2 * c2 - qdd[2] * s3 - q3d2 * c3) + ms.k4 * xdd[1];
     let inv_s = 1.0 / s;
-    let k5 = ((0.25 * m5 + m6) * ((xd2 * xd2 + x2 * xdd[1]) + (x2 * xd2).powi(2) * inv_s * inv_s) * inv_s
-        + (0.5 * m5 + m6) * g)
-        * x2
-        * inv_s;
-    let k6 = 0.25 * m2 * a1 * (qdd[1] * c2 - q2d2 * s2 + qdd[2] * c3 - q3d2 * s3)
-        + (0.5 * m2 + m3 + load) * xdd[2]
-        - (m2 + m3 + load) * g;
+    let x2xd2 = x2 * xd2;
+    let k5 = (ms.k5.0 * ((xd2 * xd2 + x2 * xdd[1]) + x2xd2 * x2xd2 * inv_s * inv_s) * inv_s + ms.k5.1 * g) * x2 * inv_s;
+    let k6 = ms.m2a1_4 * (qdd[1] * c2 - q2d2 * s2 + qdd[2] * c3 - q3d2 * s3) + ms.k6.0 * xdd[2] - ms.k6.1 * g;
     Forces { kq: Vector3::new(k1, k2, k3), fx: Vector3::new(0.0, k4 + k5, k6) }
 }

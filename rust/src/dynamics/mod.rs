@@ -17,6 +17,8 @@ use crate::error::Error;
 use crate::kinematics::{Configuration, Motion};
 use crate::params::Params;
 
+pub(crate) use lumped::MassSums;
+
 /// Which mass model to use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Model {
@@ -70,7 +72,7 @@ fn forces(p: &Params, model: Model, c: &Configuration, m: &Motion, qd: &Vector3<
 /// Appendix f1–f3 assembled: τ = K_q + J_xqᵀ·F_x.
 /// The paper prints f2 with K6·J_xq33; the transpose product needs K6·J_xq32 (erratum 4).
 fn forces_to_tau(c: &Configuration, f: &Forces) -> Vector3<f64> {
-    f.kq + c.jxq.tr_mul(&f.fx)
+    f.kq + c.jxq_tr_mul(&f.fx)
 }
 
 /// Gravity forces G(q) = τ(q, 0, 0) [N, N·m, N·m].
