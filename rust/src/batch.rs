@@ -4,8 +4,10 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use crate::dynamics::Model;
+use crate::dynamics::{without_friction, Model};
 use crate::error::{BatchError, Error};
+use crate::kinematics::{fk_raw, Configuration, COINCIDENT_TOL};
+use crate::lanes::F4;
 use crate::mechanism::Mechanism;
 
 /// Below this many samples a batch runs on the calling thread only.
@@ -21,25 +23,57 @@ pub fn map_rows<const NI: usize, const K: usize, const W: usize, F>(
 where
     F: Fn([Vector3<f64>; NI]) -> Result<[[f64; W]; K], Error> + Sync,
 {
+    map_groups::<NI, K, W, 1, _, _>(inputs, outs, |_| None, f)
+}
+
+/// [`map_rows`] that first tries `fast` on groups of `L` consecutive rows (its inputs: the
+/// 3L values of each input); where `fast` declines (`None`: a sample it cannot vouch for),
+/// the group's rows go through `f` one by one, which computes them or names the error.
+fn map_groups<const NI: usize, const K: usize, const W: usize, const L: usize, G, F>(
+    inputs: [&[f64]; NI],
+    outs: [&mut [f64]; K],
+    fast: G,
+    f: F,
+) -> Result<(), BatchError>
+where
+    G: Fn([&[f64]; NI]) -> Option<[[[f64; W]; L]; K]> + Sync,
+    F: Fn([Vector3<f64>; NI]) -> Result<[[f64; W]; K], Error> + Sync,
+{
     let n = outs.first().map_or(inputs.first().map_or(0, |i| i.len() / 3), |o| o.len() / W);
     assert!(inputs.iter().all(|i| i.len() == 3 * n) && outs.iter().all(|o| o.len() == W * n));
     let run = |start: usize, outs: [&mut [f64]; K]| -> Result<(), BatchError> {
         let rows = outs.first().map_or(0, |o| o.len() / W);
         let mut outs = outs;
-        for r in 0..rows {
+        let mut r = 0;
+        while r < rows {
             let i = start + r;
-            let args = inputs.map(|a| Vector3::new(a[3 * i], a[3 * i + 1], a[3 * i + 2]));
-            let res = f(args).map_err(|error| BatchError { index: i, error })?;
-            for (o, v) in outs.iter_mut().zip(res.iter()) {
-                o[W * r..W * (r + 1)].copy_from_slice(v);
+            if L > 1 && r + L <= rows {
+                if let Some(res) = fast(inputs.map(|a| &a[3 * i..3 * (i + L)])) {
+                    for (o, v) in outs.iter_mut().zip(res.iter()) {
+                        o[W * r..W * (r + L)].copy_from_slice(v.as_flattened());
+                    }
+                    r += L;
+                    continue;
+                }
             }
+            let end = if L > 1 && r + L <= rows { r + L } else { r + 1 };
+            for r in r..end {
+                let i = start + r;
+                let args = inputs.map(|a| Vector3::new(a[3 * i], a[3 * i + 1], a[3 * i + 2]));
+                let res = f(args).map_err(|error| BatchError { index: i, error })?;
+                for (o, v) in outs.iter_mut().zip(res.iter()) {
+                    o[W * r..W * (r + 1)].copy_from_slice(v);
+                }
+            }
+            r = end;
         }
         Ok(())
     };
     #[cfg(feature = "parallel")]
     if n >= PARALLEL_THRESHOLD && rayon::current_num_threads() > 1 {
         use rayon::prelude::*;
-        let chunk = n.div_ceil(8 * rayon::current_num_threads()).max(1024);
+        // whole groups in every chunk but the last
+        let chunk = n.div_ceil(8 * rayon::current_num_threads()).max(1024).next_multiple_of(L);
         let mut iters = outs.map(|o| o.chunks_mut(W * chunk));
         let tasks: Vec<(usize, [&mut [f64]; K])> = (0..n.div_ceil(chunk))
             .map(|c| (c * chunk, iters.each_mut().map(|it| it.next().expect("chunk count"))))
@@ -98,7 +132,9 @@ impl Mechanism {
         })
     }
 
-    /// Batched [`Mechanism::inverse_dynamics`]: (q, q̇, q̈) → τ (3N).
+    /// Batched [`Mechanism::inverse_dynamics`]: (q, q̇, q̈) → τ (3N). Four samples are
+    /// computed at a time through the same code (see [`crate::lanes`]); the results equal the
+    /// scalar call's.
     pub fn inverse_dynamics_batch(
         &self,
         model: Model,
@@ -107,7 +143,48 @@ impl Mechanism {
         qdd: &[f64],
         tau: &mut [f64],
     ) -> Result<(), BatchError> {
-        map_rows([q, qd, qdd], [tau], |[q, qd, qdd]| Ok([v3(self.inverse_dynamics(model, &q, &qd, &qdd)?)]))
+        let fast = |[q, qd, qdd]: [&[f64]; 3]| self.inverse_dynamics_4(model, q, qd, qdd).map(|t| [t]);
+        map_groups::<3, 1, 3, 4, _, _>([q, qd, qdd], [tau], fast, |[q, qd, qdd]| {
+            Ok([v3(self.inverse_dynamics(model, &q, &qd, &qdd)?)])
+        })
+    }
+
+    /// Inverse dynamics of four samples (12 values each of q, q̇, q̈, row-major), or `None`
+    /// if any of them needs the scalar path: friction on, a non-finite input or result, or
+    /// a sample outside the workspace or too near a singularity.
+    #[inline(always)]
+    fn inverse_dynamics_4(&self, model: Model, q: &[f64], qd: &[f64], qdd: &[f64]) -> Option<[[f64; 3]; 4]> {
+        let p = self.params();
+        if p.has_friction() || !q.iter().chain(qd).chain(qdd).all(|v| v.is_finite()) {
+            return None;
+        }
+        let lanes = |a: &[f64]| Vector3::from_fn(|k, _| F4([a[k], a[3 + k], a[6 + k], a[9 + k]]));
+        let (q4, qd4, qdd4) = (lanes(q), lanes(qd), lanes(qdd));
+        let sc = |k: usize| {
+            let t = [0, 1, 2, 3].map(|j| q[3 * j + k].sin_cos());
+            (F4(t.map(|v| v.0)), F4(t.map(|v| v.1)))
+        };
+        let (sc2, sc3) = (sc(1), sc(2));
+        let (x, r2, h2, d2) = fk_raw(p, q4[0], sc2.0, sc2.1, sc3.0, sc3.1);
+        let c = Configuration::from_trig(p, &q4, &x, sc2, sc3);
+        // the checks of Configuration::new, lane by lane
+        let (a2, a5, tol) = (p.a2(), p.a5(), self.singular_tol());
+        let ok = (0..4).all(|j| {
+            r2.0[j] > 0.0
+                && h2.0[j] >= 0.0
+                && d2.0[j] > (COINCIDENT_TOL * a2).powi(2)
+                && x[1].0[j].abs() < a5
+                && c.det_jx.0[j].abs() >= tol * a2 * a2
+                && c.det_jx.0[j] != 0.0
+                && c.s.0[j] >= tol * a5
+                && c.s.0[j] > 0.0
+        });
+        if !ok {
+            return None;
+        }
+        let tau = without_friction(p, model, &c, &qd4, &qdd4, p.g());
+        let out = [0, 1, 2, 3].map(|j| [tau[0].0[j], tau[1].0[j], tau[2].0[j]]);
+        out.as_flattened().iter().all(|v| v.is_finite()).then_some(out)
     }
 
     /// Batched [`Mechanism::mass_matrix`]: q (3N) → M (9N, row-major 3×3 blocks).

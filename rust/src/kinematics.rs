@@ -8,6 +8,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::error::{Error, Limb};
+use crate::lanes::Lane;
 use crate::params::Params;
 
 /// Default threshold on |det Jx| / a2² below which a configuration counts as singular.
@@ -47,25 +48,34 @@ pub fn forward_kinematics(p: &Params, q: &Vector3<f64>) -> Result<Vector3<f64>, 
     fk_from_trig(p, q[0], s2, c2, s3, c3)
 }
 
-fn fk_from_trig(p: &Params, q1: f64, s2: f64, c2: f64, s3: f64, c3: f64) -> Result<Vector3<f64>, Error> {
-    let (a1, a2, dl) = (p.a1(), p.a2(), p.L() - p.l());
-    let r2 = a2 * a2 - q1 * q1;
+/// Eq. 1 solved for x (working mode) from q1 and the sines and cosines of q2, q3, with what
+/// the checks need: the squared circle radius r², the squared half chord h² and the squared
+/// distance d² between the circle centres. Lanes with r² ≤ 0 or h² < 0 hold garbage.
+#[inline(always)]
+pub(crate) fn fk_raw<S: Lane>(p: &Params, q1: S, s2: S, c2: S, s3: S, c3: S) -> (Vector3<S>, S, S, S) {
+    let (a1, dl, half) = (S::splat(p.a1()), S::splat(p.L() - p.l()), S::splat(0.5));
+    let r2 = S::splat(p.a2() * p.a2()) - q1 * q1;
     // centres of the two circles in the (x2, x3) plane
     let (y2, z2) = (-dl - a1 * c2, a1 * s2);
     let (y3, z3) = (dl + a1 * c3, a1 * s3);
     let (dy, dz) = (y3 - y2, z3 - z2);
     let d2 = dy * dy + dz * dz;
-    let h2 = r2 - 0.25 * d2;
+    let h2 = r2 - S::splat(0.25) * d2;
+    // unit normal to the line of centres with a positive x3 component (hanging below)
+    let k = (h2.max0() / d2).sqrt() * dy.signum();
+    (Vector3::new(q1, half * (y2 + y3) - k * dz, half * (z2 + z3) + k * dy), r2, h2, d2)
+}
+
+fn fk_from_trig(p: &Params, q1: f64, s2: f64, c2: f64, s3: f64, c3: f64) -> Result<Vector3<f64>, Error> {
+    let (x, r2, h2, d2) = fk_raw(p, q1, s2, c2, s3, c3);
     if !(r2 > 0.0 && h2 >= 0.0) {
         return Err(Error::OutOfWorkspace { limb: Limb::Both, excess: -h2.min(r2) });
     }
-    if d2 <= (COINCIDENT_TOL * a2).powi(2) {
+    if d2 <= (COINCIDENT_TOL * p.a2()).powi(2) {
         // the circles (nearly) coincide: (x2, x3) is undetermined, or decided by round-off
-        return Err(Error::Singular { quantity: "distance between the circle centres / a2", value: d2.sqrt() / a2, tol: COINCIDENT_TOL });
+        return Err(Error::Singular { quantity: "distance between the circle centres / a2", value: d2.sqrt() / p.a2(), tol: COINCIDENT_TOL });
     }
-    // unit normal to the line of centres with a positive x3 component (hanging below)
-    let k = (h2 / d2).sqrt() * dy.signum();
-    Ok(Vector3::new(q1, 0.5 * (y2 + y3) - k * dz, 0.5 * (z2 + z3) + k * dy))
+    Ok(x)
 }
 
 /// Inverse kinematics q(x) in closed form, on the branch of the home pose (elbows C and D
@@ -105,29 +115,30 @@ pub fn jacobians(p: &Params, q: &Vector3<f64>, x: &Vector3<f64>) -> (Matrix3<f64
 }
 
 /// Everything position-level at one configuration, computed once and shared by the
-/// kinematics and both dynamic models.
+/// kinematics and both dynamic models. `S` is `f64`, or [`F4`](crate::lanes::F4) for four
+/// configurations at once.
 #[derive(Clone, Copy, Debug)]
-pub struct Configuration {
+pub struct Configuration<S: Lane = f64> {
     /// actuator coordinates q = (q1 [m], q2 [rad], q3 [rad])
-    pub q: Vector3<f64>,
+    pub q: Vector3<S>,
     /// end-effector position x [m]
-    pub x: Vector3<f64>,
+    pub x: Vector3<S>,
     /// (sin q2, cos q2)
-    pub sc2: (f64, f64),
+    pub sc2: (S, S),
     /// (sin q3, cos q3)
-    pub sc3: (f64, f64),
+    pub sc3: (S, S),
     /// u = E − C [m]: row 2 of Jx
-    pub u: Vector3<f64>,
+    pub u: Vector3<S>,
     /// w = F − D [m]: row 3 of Jx
-    pub w: Vector3<f64>,
+    pub w: Vector3<S>,
     /// diagonal of Jq: (1, J_q22, J_q33) [1, m², m²]
-    pub jq: Vector3<f64>,
+    pub jq: Vector3<S>,
     /// det Jx [m²]
-    pub det_jx: f64,
+    pub det_jx: S,
     /// 1 / det Jx [1/m²]
-    pub inv_det_jx: f64,
+    pub inv_det_jx: S,
     /// s = √(a5² − x2²) [m]: height of the parallelogram (eq. 5f)
-    pub s: f64,
+    pub s: S,
 }
 
 impl Configuration {
@@ -158,43 +169,9 @@ impl Configuration {
         Self::from_trig(p, q, x, q[1].sin_cos(), q[2].sin_cos())
     }
 
-    fn from_trig(p: &Params, q: &Vector3<f64>, x: &Vector3<f64>, sc2: (f64, f64), sc3: (f64, f64)) -> Self {
-        let (a1, dl) = (p.a1(), p.L() - p.l());
-        let (s2, c2) = sc2;
-        let (s3, c3) = sc3;
-        let u = Vector3::new(x[0], x[1] + dl + a1 * c2, x[2] - a1 * s2);
-        let w = Vector3::new(x[0], x[1] - dl - a1 * c3, x[2] - a1 * s3);
-        let jq = Vector3::new(1.0, a1 * (u[1] * s2 + u[2] * c2), a1 * (-w[1] * s3 + w[2] * c3));
-        let det_jx = u[1] * w[2] - u[2] * w[1];
-        let s = (p.a5() * p.a5() - x[1] * x[1]).max(0.0).sqrt();
-        Configuration { q: *q, x: *x, sc2, sc3, u, w, jq, det_jx, inv_det_jx: 1.0 / det_jx, s }
-    }
-
-    /// Jx⁻¹·v in closed form, Jx = [[1, 0, 0], [x1, u2, u3], [x1, w2, w3]] (no 3×3 inverse).
-    #[inline(always)]
-    pub fn jx_solve(&self, v: &Vector3<f64>) -> Vector3<f64> {
-        let (u, w, k) = (&self.u, &self.w, self.inv_det_jx);
-        let (r1, r2) = (v[1] - self.x[0] * v[0], v[2] - self.x[0] * v[0]);
-        Vector3::new(v[0], (w[2] * r1 - u[2] * r2) * k, (u[1] * r2 - w[1] * r1) * k)
-    }
-
-    /// Jx⁻ᵀ·f in closed form.
-    #[inline(always)]
-    pub fn jx_solve_transposed(&self, f: &Vector3<f64>) -> Vector3<f64> {
-        let (u, w, k) = (&self.u, &self.w, self.inv_det_jx);
-        let (z1, z2) = ((w[2] * f[1] - w[1] * f[2]) * k, (u[1] * f[2] - u[2] * f[1]) * k);
-        Vector3::new(f[0] - self.x[0] * (z1 + z2), z1, z2)
-    }
-
     /// J_xq = Jx⁻¹·Jq (eq. 5a), in closed form.
     pub fn jxq(&self) -> Matrix3<f64> {
         Matrix3::from_columns(&[0, 1, 2].map(|j| self.jx_solve(&Vector3::ith(j, self.jq[j]))))
-    }
-
-    /// J_xqᵀ·f = Jq·Jx⁻ᵀ·f (Jq is diagonal): maps a force on x to the actuators.
-    #[inline(always)]
-    pub fn jxq_tr_mul(&self, f: &Vector3<f64>) -> Vector3<f64> {
-        self.jq.component_mul(&self.jx_solve_transposed(f))
     }
 
     /// Jx of eq. 2.
@@ -206,27 +183,63 @@ impl Configuration {
     pub fn det_jq(&self) -> f64 {
         self.jq[1] * self.jq[2]
     }
+}
+
+impl<S: Lane> Configuration<S> {
+    /// The position-level quantities from q, x and the sines and cosines of q2, q3.
+    #[inline(always)]
+    pub(crate) fn from_trig(p: &Params, q: &Vector3<S>, x: &Vector3<S>, sc2: (S, S), sc3: (S, S)) -> Self {
+        let (a1, dl) = (S::splat(p.a1()), S::splat(p.L() - p.l()));
+        let (s2, c2) = sc2;
+        let (s3, c3) = sc3;
+        let u = Vector3::new(x[0], x[1] + dl + a1 * c2, x[2] - a1 * s2);
+        let w = Vector3::new(x[0], x[1] - dl - a1 * c3, x[2] - a1 * s3);
+        let jq = Vector3::new(S::splat(1.0), a1 * (u[1] * s2 + u[2] * c2), a1 * (w[2] * c3 - w[1] * s3));
+        let det_jx = u[1] * w[2] - u[2] * w[1];
+        let s = (S::splat(p.a5() * p.a5()) - x[1] * x[1]).max0().sqrt();
+        Configuration { q: *q, x: *x, sc2, sc3, u, w, jq, det_jx, inv_det_jx: S::splat(1.0) / det_jx, s }
+    }
+
+    /// Jx⁻¹·v in closed form, Jx = [[1, 0, 0], [x1, u2, u3], [x1, w2, w3]] (no 3×3 inverse).
+    #[inline(always)]
+    pub fn jx_solve(&self, v: &Vector3<S>) -> Vector3<S> {
+        let (u, w, k) = (&self.u, &self.w, self.inv_det_jx);
+        let (r1, r2) = (v[1] - self.x[0] * v[0], v[2] - self.x[0] * v[0]);
+        Vector3::new(v[0], (w[2] * r1 - u[2] * r2) * k, (u[1] * r2 - w[1] * r1) * k)
+    }
+
+    /// Jx⁻ᵀ·f in closed form.
+    #[inline(always)]
+    pub fn jx_solve_transposed(&self, f: &Vector3<S>) -> Vector3<S> {
+        let (u, w, k) = (&self.u, &self.w, self.inv_det_jx);
+        let (z1, z2) = ((w[2] * f[1] - w[1] * f[2]) * k, (u[1] * f[2] - u[2] * f[1]) * k);
+        Vector3::new(f[0] - self.x[0] * (z1 + z2), z1, z2)
+    }
+
+    /// J_xqᵀ·f = Jq·Jx⁻ᵀ·f (Jq is diagonal): maps a force on x to the actuators.
+    #[inline(always)]
+    pub fn jxq_tr_mul(&self, f: &Vector3<S>) -> Vector3<S> {
+        self.jq.component_mul(&self.jx_solve_transposed(f))
+    }
 
     /// Velocities and accelerations of x, C and D for actuator rates (q̇, q̈) (eq. 2 and its
     /// time derivative).
-    pub fn motion(&self, p: &Params, qd: &Vector3<f64>, qdd: &Vector3<f64>) -> Motion {
-        let a1 = p.a1();
+    #[inline(always)]
+    pub fn motion(&self, p: &Params, qd: &Vector3<S>, qdd: &Vector3<S>) -> Motion<S> {
+        let (a1, zero) = (S::splat(p.a1()), S::zero());
         let (s2, c2) = self.sc2;
         let (s3, c3) = self.sc3;
         // ∂C/∂q2 and ∂D/∂q3 (eq. 5b, 5c)
-        let tc = Vector3::new(0.0, a1 * s2, a1 * c2);
-        let td = Vector3::new(0.0, -a1 * s3, a1 * c3);
+        let tc = Vector3::new(zero, a1 * s2, a1 * c2);
+        let td = Vector3::new(zero, -a1 * s3, a1 * c3);
         let cd = tc * qd[1];
         let dd = td * qd[2];
-        let cdd = tc * qdd[1] + Vector3::new(0.0, a1 * c2, -a1 * s2) * (qd[1] * qd[1]);
-        let ddd = td * qdd[2] + Vector3::new(0.0, -a1 * c3, -a1 * s3) * (qd[2] * qd[2]);
+        let cdd = tc * qdd[1] + Vector3::new(zero, a1 * c2, -a1 * s2) * (qd[1] * qd[1]);
+        let ddd = td * qdd[2] + Vector3::new(zero, -a1 * c3, -a1 * s3) * (qd[2] * qd[2]);
         let xd = self.jx_solve(&self.jq.component_mul(qd));
+        let (vc, vd) = (xd - cd, xd - dd);
         // d/dt of |E − C|² = a2²:  u·ẍ = u·C̈ − |ẋ − Ċ|²  (and likewise for w)
-        let rhs = Vector3::new(
-            qdd[0],
-            self.u.dot(&cdd) - (xd - cd).norm_squared(),
-            self.w.dot(&ddd) - (xd - dd).norm_squared(),
-        );
+        let rhs = Vector3::new(qdd[0], self.u.dot(&cdd) - vc.dot(&vc), self.w.dot(&ddd) - vd.dot(&vd));
         let xdd = self.jx_solve(&rhs);
         Motion { xd, xdd, tc, td, cd, dd, cdd, ddd }
     }
@@ -234,21 +247,21 @@ impl Configuration {
 
 /// Velocity- and acceleration-level quantities at one state.
 #[derive(Clone, Copy, Debug)]
-pub struct Motion {
+pub struct Motion<S: Lane = f64> {
     /// end-effector velocity ẋ [m/s]
-    pub xd: Vector3<f64>,
+    pub xd: Vector3<S>,
     /// end-effector acceleration ẍ [m/s²]
-    pub xdd: Vector3<f64>,
+    pub xdd: Vector3<S>,
     /// ∂C/∂q2 [m/rad]
-    pub tc: Vector3<f64>,
+    pub tc: Vector3<S>,
     /// ∂D/∂q3 [m/rad]
-    pub td: Vector3<f64>,
+    pub td: Vector3<S>,
     /// Ċ [m/s]
-    pub cd: Vector3<f64>,
+    pub cd: Vector3<S>,
     /// Ḋ [m/s]
-    pub dd: Vector3<f64>,
+    pub dd: Vector3<S>,
     /// C̈ [m/s²]
-    pub cdd: Vector3<f64>,
+    pub cdd: Vector3<S>,
     /// D̈ [m/s²]
-    pub ddd: Vector3<f64>,
+    pub ddd: Vector3<S>,
 }

@@ -20,6 +20,7 @@ pub mod control;
 pub mod dynamics;
 pub mod error;
 pub mod kinematics;
+pub mod lanes;
 mod mechanism;
 pub mod params;
 #[cfg(feature = "python")]

@@ -179,6 +179,11 @@ impl Params {
         self.raw
     }
 
+    /// Whether any friction coefficient is nonzero.
+    pub fn has_friction(&self) -> bool {
+        self.has_friction
+    }
+
     /// Actuator friction at rates q̇: fv∘q̇ + fc∘sign(q̇), or fc∘tanh(q̇/v_eps) when
     /// v_eps > 0 [N, N·m, N·m]. Not in the paper (its named refinement); zero by default.
     pub fn friction(&self, qd: &nalgebra::Vector3<f64>) -> nalgebra::Vector3<f64> {

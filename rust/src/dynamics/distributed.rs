@@ -5,6 +5,7 @@ use nalgebra::Vector3;
 
 use super::Forces;
 use crate::kinematics::{Configuration, Motion};
+use crate::lanes::Lane;
 use crate::params::Params;
 
 /// Adds the rotational-inertia terms of section 3.2.
@@ -17,20 +18,21 @@ use crate::params::Params;
 ///   term ω × (I·ω) vanish, and eq. 15's J_ωᵀ I_CE ω̇ reduces to (∂r/∂q)ᵀ·(I_CE/a2²)·r̈⊥,
 ///   where r̈⊥ = r̈ − r (r·r̈)/a2² = r̈ + r |ṙ|²/a2² is r̈ without its component along the bar.
 ///   ∂r/∂q = J_xq − ∂C/∂q, so the force goes to F_x and, with a minus sign, to K2 (K3 for DF).
-pub(crate) fn add_rotational_inertia(p: &Params, c: &Configuration, m: &Motion, qdd: &Vector3<f64>, f: &mut Forces) {
+#[inline(always)]
+pub(crate) fn add_rotational_inertia<S: Lane>(p: &Params, c: &Configuration<S>, m: &Motion<S>, qdd: &Vector3<S>, f: &mut Forces<S>) {
     let inv_a22 = 1.0 / (p.a2() * p.a2());
     let (x2, s) = (c.x[1], c.s);
     let xd2 = m.xd[1];
-    let theta_dd = (m.xdd[1] + x2 * xd2 * xd2 / (s * s)) / s;
+    let inv_s = S::splat(1.0) / s;
+    let theta_dd = (m.xdd[1] + x2 * xd2 * xd2 * inv_s * inv_s) * inv_s;
 
-    let distal = |r: &Vector3<f64>, rd: Vector3<f64>, rdd: Vector3<f64>| {
-        (rdd + r * (rd.norm_squared() * inv_a22)) * (p.I_CE() * inv_a22)
-    };
+    let (i_ce, i_ac) = (S::splat(p.I_CE() * inv_a22), S::splat(p.I_AC()));
+    let distal = |r: &Vector3<S>, rd: Vector3<S>, rdd: Vector3<S>| (rdd + r * (rd.dot(&rd) * S::splat(inv_a22))) * i_ce;
     let f_ce = distal(&c.u, m.xd - m.cd, m.xdd - m.cdd);
     let f_df = distal(&c.w, m.xd - m.dd, m.xdd - m.ddd);
 
-    f.kq[1] += p.I_AC() * qdd[1] - m.tc.dot(&f_ce);
-    f.kq[2] += p.I_AC() * qdd[2] - m.td.dot(&f_df);
+    f.kq[1] += i_ac * qdd[1] - m.tc.dot(&f_ce);
+    f.kq[2] += i_ac * qdd[2] - m.td.dot(&f_df);
     f.fx += f_ce + f_df;
-    f.fx[1] += p.I_par() * theta_dd / s;
+    f.fx[1] += S::splat(p.I_par()) * theta_dd * inv_s;
 }

@@ -7,6 +7,7 @@ use nalgebra::Vector3;
 
 use super::Forces;
 use crate::kinematics::{Configuration, Motion};
+use crate::lanes::Lane;
 use crate::params::{Params, RawParams};
 
 /// The sums of masses and lengths in K1…K6, computed once per parameter set.
@@ -44,24 +45,25 @@ impl MassSums {
 
 /// K1…K6 of the appendix, as K_q = (K1, K2, K3) and F_x = (0, K4 + K5, K6), with gravity
 /// `g` (p.g(), or 0 for the mass matrix).
-pub(crate) fn forces(p: &Params, c: &Configuration, m: &Motion, qd: &Vector3<f64>, qdd: &Vector3<f64>, g: f64) -> Forces {
-    let (a1, ms) = (p.a1(), &p.sums);
+#[inline(always)]
+pub(crate) fn forces<S: Lane>(p: &Params, c: &Configuration<S>, m: &Motion<S>, qd: &Vector3<S>, qdd: &Vector3<S>, g: f64) -> Forces<S> {
+    let (ms, k) = (&p.sums, S::splat);
     let (s2, c2) = c.sc2;
     let (s3, c3) = c.sc3;
     let (x2, s) = (c.x[1], c.s);
     let (xd2, xdd) = (m.xd[1], m.xdd);
     let (q2d2, q3d2) = (qd[1] * qd[1], qd[2] * qd[2]);
-    let ga1_2 = 0.5 * g * a1;
+    let (m2a1_4, ga1_2) = (k(ms.m2a1_4), k(0.5 * g * p.a1()));
 
     // Erratum 3 (in ms.k1): the distal bars contribute m2/2 (two bars, a quarter each); printed m2/4.
-    let k1 = ms.k1 * qdd[0];
-    let k2 = ms.m12 * (ms.a1sq_4 * qdd[1] - ga1_2 * c2) + ms.m2a1_4 * (xdd[1] * s2 + xdd[2] * c2);
+    let k1 = k(ms.k1) * qdd[0];
+    let k2 = k(ms.m12) * (k(ms.a1sq_4) * qdd[1] - ga1_2 * c2) + m2a1_4 * (xdd[1] * s2 + xdd[2] * c2);
     // Erratum 5: printed as a second "K2".
-    let k3 = ms.m12 * (ms.a1sq_4 * qdd[2] - ga1_2 * c3) + ms.m2a1_4 * (-xdd[1] * s3 + xdd[2] * c3);
-    let k4 = ms.m2a1_4 * (qdd[1] * s2 + q2d2 * c2 - qdd[2] * s3 - q3d2 * c3) + ms.k4 * xdd[1];
-    let inv_s = 1.0 / s;
+    let k3 = k(ms.m12) * (k(ms.a1sq_4) * qdd[2] - ga1_2 * c3) + m2a1_4 * (xdd[2] * c3 - xdd[1] * s3);
+    let k4 = m2a1_4 * (qdd[1] * s2 + q2d2 * c2 - qdd[2] * s3 - q3d2 * c3) + k(ms.k4) * xdd[1];
+    let inv_s = k(1.0) / s;
     let x2xd2 = x2 * xd2;
-    let k5 = (ms.k5.0 * ((xd2 * xd2 + x2 * xdd[1]) + x2xd2 * x2xd2 * inv_s * inv_s) * inv_s + ms.k5.1 * g) * x2 * inv_s;
-    let k6 = ms.m2a1_4 * (qdd[1] * c2 - q2d2 * s2 + qdd[2] * c3 - q3d2 * s3) + ms.k6.0 * xdd[2] - ms.k6.1 * g;
-    Forces { kq: Vector3::new(k1, k2, k3), fx: Vector3::new(0.0, k4 + k5, k6) }
+    let k5 = (k(ms.k5.0) * ((xd2 * xd2 + x2 * xdd[1]) + x2xd2 * x2xd2 * inv_s * inv_s) * inv_s + k(ms.k5.1 * g)) * x2 * inv_s;
+    let k6 = m2a1_4 * (qdd[1] * c2 - q2d2 * s2 + qdd[2] * c3 - q3d2 * s3) + k(ms.k6.0) * xdd[2] - k(ms.k6.1 * g);
+    Forces { kq: Vector3::new(k1, k2, k3), fx: Vector3::new(S::zero(), k4 + k5, k6) }
 }

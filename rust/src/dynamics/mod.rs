@@ -14,7 +14,8 @@ use std::str::FromStr;
 use nalgebra::{Matrix3, Vector3};
 
 use crate::error::Error;
-use crate::kinematics::{Configuration, Motion};
+use crate::kinematics::Configuration;
+use crate::lanes::Lane;
 use crate::params::Params;
 
 pub(crate) use lumped::MassSums;
@@ -40,12 +41,12 @@ impl FromStr for Model {
 }
 
 /// Generalized inertia-minus-gravity forces: K_q acts on q directly, F_x on x.
-#[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct Forces {
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Forces<S: Lane> {
     /// (K1, K2, K3) [N, N·m, N·m]
-    pub kq: Vector3<f64>,
+    pub kq: Vector3<S>,
     /// force on the end-effector coordinates [N]; the appendix's (0, K4 + K5, K6)
-    pub fx: Vector3<f64>,
+    pub fx: Vector3<S>,
 }
 
 /// Actuator forces τ = [τ1 N, τ2 N·m, τ3 N·m] for the motion (q̇, q̈) at configuration `c`
@@ -57,21 +58,32 @@ pub fn inverse_dynamics(
     qd: &Vector3<f64>,
     qdd: &Vector3<f64>,
 ) -> Vector3<f64> {
-    let m = c.motion(p, qd, qdd);
-    forces_to_tau(c, &forces(p, model, c, &m, qd, qdd, p.g())) + p.friction(qd)
+    without_friction(p, model, c, qd, qdd, p.g()) + p.friction(qd)
 }
 
-fn forces(p: &Params, model: Model, c: &Configuration, m: &Motion, qd: &Vector3<f64>, qdd: &Vector3<f64>, g: f64) -> Forces {
-    let mut f = lumped::forces(p, c, m, qd, qdd, g);
+/// τ without friction, with gravity `g` (p.g(), or 0 for the mass matrix), for one sample
+/// (`S = f64`) or four ([`F4`](crate::lanes::F4)).
+#[inline(always)]
+pub(crate) fn without_friction<S: Lane>(
+    p: &Params,
+    model: Model,
+    c: &Configuration<S>,
+    qd: &Vector3<S>,
+    qdd: &Vector3<S>,
+    g: f64,
+) -> Vector3<S> {
+    let m = c.motion(p, qd, qdd);
+    let mut f = lumped::forces(p, c, &m, qd, qdd, g);
     if model == Model::Distributed {
-        distributed::add_rotational_inertia(p, c, m, qdd, &mut f);
+        distributed::add_rotational_inertia(p, c, &m, qdd, &mut f);
     }
-    f
+    forces_to_tau(c, &f)
 }
 
 /// Appendix f1–f3 assembled: τ = K_q + J_xqᵀ·F_x.
 /// The paper prints f2 with K6·J_xq33; the transpose product needs K6·J_xq32 (erratum 4).
-fn forces_to_tau(c: &Configuration, f: &Forces) -> Vector3<f64> {
+#[inline(always)]
+fn forces_to_tau<S: Lane>(c: &Configuration<S>, f: &Forces<S>) -> Vector3<S> {
     f.kq + c.jxq_tr_mul(&f.fx)
 }
 
@@ -91,10 +103,7 @@ pub fn bias_forces(p: &Params, model: Model, c: &Configuration, qd: &Vector3<f64
 /// Symmetric positive definite away from singularities.
 pub fn mass_matrix(p: &Params, model: Model, c: &Configuration) -> Matrix3<f64> {
     let z = Vector3::zeros();
-    let columns = [0, 1, 2].map(|j| {
-        let e = Vector3::ith(j, 1.0);
-        forces_to_tau(c, &forces(p, model, c, &c.motion(p, &z, &e), &z, &e, 0.0))
-    });
+    let columns = [0, 1, 2].map(|j| without_friction(p, model, c, &z, &Vector3::ith(j, 1.0), 0.0));
     Matrix3::from_columns(&columns)
 }
 

@@ -1,0 +1,109 @@
+//! Scalar types the kinematics and dynamics are generic over: `f64` for one sample, and
+//! [`F4`], four samples side by side, so that a batch computes four independent samples per
+//! step with the very same code (the compiler vectorises F4's lane-wise operations, and the
+//! four independent chains of divisions and square roots overlap).
+
+use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
+
+use nalgebra::{ClosedAddAssign, ClosedDivAssign, ClosedMulAssign, ClosedSubAssign, Scalar};
+use num_traits::Zero;
+
+/// What the kinematics and dynamics need of their scalar type.
+pub trait Lane:
+    Scalar + Copy + Zero + ClosedAddAssign + ClosedSubAssign + ClosedMulAssign + ClosedDivAssign + Neg<Output = Self>
+{
+    /// Every lane set to `v`.
+    fn splat(v: f64) -> Self;
+    /// Square root, lane-wise.
+    fn sqrt(self) -> Self;
+    /// max(self, 0), lane-wise.
+    fn max0(self) -> Self;
+    /// `f64::signum`, lane-wise (+1 for +0).
+    fn signum(self) -> Self;
+}
+
+impl Lane for f64 {
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        v
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
+    }
+    #[inline(always)]
+    fn max0(self) -> Self {
+        self.max(0.0)
+    }
+    #[inline(always)]
+    fn signum(self) -> Self {
+        f64::signum(self)
+    }
+}
+
+/// Four f64 lanes: four samples computed together.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(32))]
+pub struct F4(pub [f64; 4]);
+
+impl F4 {
+    #[inline(always)]
+    fn map(self, f: impl Fn(f64) -> f64) -> Self {
+        F4([f(self.0[0]), f(self.0[1]), f(self.0[2]), f(self.0[3])])
+    }
+    #[inline(always)]
+    fn zip(self, o: Self, f: impl Fn(f64, f64) -> f64) -> Self {
+        F4([f(self.0[0], o.0[0]), f(self.0[1], o.0[1]), f(self.0[2], o.0[2]), f(self.0[3], o.0[3])])
+    }
+}
+
+macro_rules! lanewise {
+    ($($tr:ident $f:ident $atr:ident $af:ident $op:tt),*) => {$(
+        impl $tr for F4 {
+            type Output = F4;
+            #[inline(always)]
+            fn $f(self, o: F4) -> F4 { self.zip(o, |a, b| a $op b) }
+        }
+        impl $atr for F4 {
+            #[inline(always)]
+            fn $af(&mut self, o: F4) { *self = self.zip(o, |a, b| a $op b) }
+        }
+    )*};
+}
+lanewise!(Add add AddAssign add_assign +, Sub sub SubAssign sub_assign -, Mul mul MulAssign mul_assign *, Div div DivAssign div_assign /);
+
+impl Neg for F4 {
+    type Output = F4;
+    #[inline(always)]
+    fn neg(self) -> F4 {
+        self.map(|a| -a)
+    }
+}
+
+impl Zero for F4 {
+    fn zero() -> Self {
+        F4([0.0; 4])
+    }
+    fn is_zero(&self) -> bool {
+        self.0 == [0.0; 4]
+    }
+}
+
+impl Lane for F4 {
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        F4([v; 4])
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        self.map(f64::sqrt)
+    }
+    #[inline(always)]
+    fn max0(self) -> Self {
+        self.map(|a| a.max(0.0))
+    }
+    #[inline(always)]
+    fn signum(self) -> Self {
+        self.map(f64::signum)
+    }
+}
