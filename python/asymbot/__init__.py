@@ -8,8 +8,18 @@ from .errors import AsymbotError, ParameterError, SingularityError, WorkspaceErr
 from .params import Params
 from .mechanism import Mechanism
 
+# the submodules that import neither matplotlib nor pinocchio at import time
+from . import control, limits, paper, reference, trajectories, validate, workspace
+
 __all__ = [
     "AsymbotError",
+    "control",
+    "limits",
+    "paper",
+    "reference",
+    "trajectories",
+    "validate",
+    "workspace",
     "Mechanism",
     "ParameterError",
     "Params",

@@ -1,0 +1,21 @@
+"""The Python example of README.md runs as written."""
+
+from __future__ import annotations
+
+import pathlib
+import re
+
+import numpy as np
+
+README = pathlib.Path(__file__).resolve().parents[1] / "README.md"
+
+
+def test_readme_python_example_runs() -> None:
+    blocks = re.findall(r"```python\n(.*?)```", README.read_text(encoding="utf-8"), flags=re.S)
+    assert blocks, "README.md has no python example"
+    scope: dict = {}
+    for code in blocks:
+        exec(compile(code, str(README), "exec"), scope)  # noqa: S102 - our own README
+    np.testing.assert_allclose(scope["tau"], scope["tau_ref"], rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(scope["qdd_back"], scope["qdd"], atol=1e-9)
+    np.testing.assert_allclose(scope["q_back"], scope["q"], atol=1e-12)
