@@ -142,7 +142,7 @@ def main() -> None:
     two = float(in_child(["--child", "batched", "1000000", "lumped", str(rep)], threads=os.cpu_count()))
     rows += [("batched lumped N = 1e6, 1 thread", one), (f"batched lumped N = 1e6, {os.cpu_count()} threads", two)]
 
-    print(f"machine: {machine()}; asymbot {asymbot.__name__} core {__import__('asymbot_rs').__version__}")
+    print(f"machine: {machine()}; asymbot_rs {__import__('asymbot_rs').__version__}")
     print()
     print("| call | per sample |")
     print("|---|---|")

@@ -31,7 +31,7 @@ fn main() -> Result<(), asymbot::Error> {
     println!("| controller model | median step [ns] | worst step [ns] | max |e| q1 [m] | max |e| q2 [rad] | max |e| q3 [rad] | max eq.1 drift [m^2] |");
     println!("|---|---|---|---|---|---|---|");
     for ctrl_model in [Model::Lumped, Model::Distributed] {
-        let ctrl = ComputedTorque::critically_damped(mech, ctrl_model, 2.0 * PI * 20.0);
+        let ctrl = ComputedTorque::critically_damped(mech, ctrl_model, 2.0 * PI * 20.0)?;
         let (q0, qd0, _) = reference(0.0);
         let mut plant = PlantState::new(&mech, q0, qd0)?;
         let mut times = Vec::with_capacity(steps);

@@ -24,7 +24,7 @@ fn sim2(dt: f64, secs: f64) -> [Vec<f64>; 3] {
 
 fn max_error(plant_model: Model, ctrl_model: Model, dt: f64) -> (f64, f64) {
     let m = Mechanism::new(Params::paper());
-    let ctrl = ComputedTorque::critically_damped(m, ctrl_model, 2.0 * PI * 20.0);
+    let ctrl = ComputedTorque::critically_damped(m, ctrl_model, 2.0 * PI * 20.0).unwrap();
     let [q, qd, qdd] = sim2(dt, 1.0);
     let n = q.len() / 3;
     let (mut qo, mut qdo, mut tau, mut res) = (vec![0.0; 3 * n], vec![0.0; 3 * n], vec![0.0; 3 * n], vec![0.0; n]);

@@ -68,7 +68,7 @@ fn scalar_calls_do_not_allocate() {
 #[test]
 fn control_step_and_plant_step_do_not_allocate() {
     let m = Mechanism::new(Params::paper());
-    let ctrl = ComputedTorque::critically_damped(m, Model::Lumped, 125.0);
+    let ctrl = ComputedTorque::critically_damped(m, Model::Lumped, 125.0).unwrap();
     let mut s = PlantState::new(&m, Vector3::new(0.0, 0.8, 0.8), Vector3::zeros()).unwrap();
     let before = allocations();
     for k in 0..2000 {

@@ -174,6 +174,13 @@ proptest! {
         let scale = 1.0 + xd.norm();
         prop_assert!((xd - xd_fd).norm() < 1e-8 * scale, "xd {xd} vs fd {xd_fd}");
         prop_assert!((xdd - xdd_fd).norm() < 1e-6 * (1.0 + xdd.norm()), "xdd {xdd} vs fd {xdd_fd}");
+        // J_xq = ∂x/∂q against central differences of the forward kinematics
+        let jxq = asymbot::kinematics::Configuration::assemble(&p, &q, &m.forward_kinematics(&q).unwrap()).jxq();
+        for k in 0..3 {
+            let dq = Vector3::ith(k, 1e-6);
+            let col = (m.forward_kinematics(&(q + dq)).unwrap() - m.forward_kinematics(&(q - dq)).unwrap()) / 2e-6;
+            prop_assert!((jxq.column(k) - col).norm() < 1e-6 * (1.0 + col.norm()), "J_xq column {k}: {} vs {col}", jxq.column(k));
+        }
         // eq. 2 itself: Jx·ẋ = Jq·q̇
         let (jx, jq) = m.jacobians(&q).unwrap();
         prop_assert!((jx * xd - jq * qd).norm() < 1e-12 * (1.0 + (jq * qd).norm()));
@@ -208,6 +215,8 @@ proptest! {
         let z = Vector3::zeros();
         for model in [Model::Lumped, Model::Distributed] {
             let tau = m.inverse_dynamics(model, &q, &z, &z).unwrap();
+            let c = m.configuration(&q).unwrap();
+            prop_assert_eq!(asymbot::dynamics::gravity_forces(&p, model, &c), tau);
             let grad = Vector3::from_fn(|k, _| {
                 let dq = Vector3::ith(k, h);
                 ddt(|s| potential(&p, &(q + dq * (s / h))), 0.0, h)

@@ -1,12 +1,16 @@
 //! Batched calls over N samples stored row-major in flat slices (N×3 → 3N values), as numpy
 //! lays out (N, 3) arrays. With the `parallel` feature, large batches are split over all
 //! cores. A failing sample stops the call with the index of the first bad sample.
+//!
+//! # Panics
+//! Every batched call panics if its slices do not all hold N samples (3N values, 9N for
+//! 3×3 matrices): a caller bug, not a data error.
 
 use nalgebra::{Matrix3, Vector3};
 
 use crate::dynamics::{without_friction, Model};
 use crate::error::{BatchError, Error};
-use crate::kinematics::{fk_raw, Configuration, COINCIDENT_TOL};
+use crate::kinematics::{check_configuration, check_fk, fk_raw, Configuration};
 use crate::lanes::F4;
 use crate::mechanism::Mechanism;
 
@@ -168,16 +172,10 @@ impl Mechanism {
         let (x, r2, h2, d2) = fk_raw(p, q4[0], sc2.0, sc2.1, sc3.0, sc3.1);
         let c = Configuration::from_trig(p, &q4, &x, sc2, sc3);
         // the checks of Configuration::new, lane by lane
-        let (a2, a5, tol) = (p.a2(), p.a5(), self.singular_tol());
+        let tol = self.singular_tol();
         let ok = (0..4).all(|j| {
-            r2.0[j] > 0.0
-                && h2.0[j] >= 0.0
-                && d2.0[j] > (COINCIDENT_TOL * a2).powi(2)
-                && x[1].0[j].abs() < a5
-                && c.det_jx.0[j].abs() >= tol * a2 * a2
-                && c.det_jx.0[j] != 0.0
-                && c.s.0[j] >= tol * a5
-                && c.s.0[j] > 0.0
+            check_fk(p, r2.0[j], h2.0[j], d2.0[j]).is_ok()
+                && check_configuration(p, tol, x[1].0[j], c.det_jx.0[j], c.s.0[j]).is_ok()
         });
         if !ok {
             return None;

@@ -4,7 +4,7 @@
 use nalgebra::Vector3;
 
 use crate::dynamics::Model;
-use crate::error::{BatchError, Error};
+use crate::error::{finite, BatchError, Error};
 use crate::kinematics;
 use crate::mechanism::Mechanism;
 
@@ -23,14 +23,8 @@ pub struct ComputedTorque {
     pub kd: Vector3<f64>,
 }
 
-fn finite(argument: &'static str, v: &Vector3<f64>) -> Result<(), Error> {
-    match v.iter().position(|c| !c.is_finite()) {
-        Some(component) => Err(Error::NonFinite { argument, component, value: v[component] }),
-        None => Ok(()),
-    }
-}
-
-fn check_dt(dt: f64) -> Result<(), Error> {
+/// A time step must be finite and > 0.
+pub fn check_dt(dt: f64) -> Result<(), Error> {
     if dt.is_finite() && dt > 0.0 {
         Ok(())
     } else {
@@ -46,15 +40,10 @@ impl ComputedTorque {
         Ok(ComputedTorque { mechanism, model, kp, kd })
     }
 
-    /// Critically damped gains for a closed-loop natural frequency ω [rad/s]:
+    /// Critically damped gains for a closed-loop natural frequency ω (rad/s):
     /// K_p = ω², K_d = 2ω on every joint.
-    pub fn critically_damped(mechanism: Mechanism, model: Model, omega: f64) -> Self {
-        ComputedTorque {
-            mechanism,
-            model,
-            kp: Vector3::repeat(omega * omega),
-            kd: Vector3::repeat(2.0 * omega),
-        }
+    pub fn critically_damped(mechanism: Mechanism, model: Model, omega: f64) -> Result<Self, Error> {
+        Self::new(mechanism, model, Vector3::repeat(omega * omega), Vector3::repeat(2.0 * omega))
     }
 
     /// The actuator command for measured (q, q̇) and desired (q_d, q̇_d, q̈_d).
@@ -84,7 +73,7 @@ pub struct PlantState {
     pub q: Vector3<f64>,
     /// q̇
     pub qd: Vector3<f64>,
-    /// x integrated from ẋ [m]
+    /// x integrated from ẋ (m)
     pub x: Vector3<f64>,
 }
 
@@ -94,7 +83,8 @@ impl PlantState {
         Ok(PlantState { q, qd, x: plant.forward_kinematics(&q)? })
     }
 
-    /// |eq. 1 residuals| of (q, x): how far integration has drifted off the constraints [m²].
+    /// Largest |eq. 1 residual| of (q, x): how far integration has drifted off the
+    /// constraints (m for the first row, m² for the other two).
     pub fn residual(&self, plant: &Mechanism) -> f64 {
         kinematics::constraint_residuals(plant.params(), &self.q, &self.x).amax()
     }
@@ -126,6 +116,9 @@ pub fn rk4_step(plant: &Mechanism, model: Model, s: &PlantState, tau: &Vector3<f
 /// the controller computes τ from the current plant state, and the plant advances `dt`
 /// under it (zero-order hold). Writes the plant's q, q̇, the commands τ and the eq. 1
 /// residual of each sample (before the step). The plant starts at `start`.
+///
+/// # Panics
+/// If the slices do not all hold N samples (N = `residual_out.len()`).
 #[allow(clippy::too_many_arguments)]
 pub fn track(
     controller: &ComputedTorque,
@@ -161,6 +154,9 @@ pub fn track(
 
 /// Open-loop simulation under a torque sequence (row-major 3N, each held over one step):
 /// writes the N + 1 states from `start` on (q, q̇: 3(N + 1) each) and their eq. 1 residuals.
+///
+/// # Panics
+/// If the output slices do not hold N + 1 samples.
 pub fn simulate(
     plant: &Mechanism,
     model: Model,

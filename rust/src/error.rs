@@ -30,9 +30,9 @@ pub enum Error {
     },
     /// The two RSS limbs can never meet: |L − l| − a1 ≥ a2.
     CannotAssemble {
-        /// |L − l| − a1 [m]
+        /// |L − l| − a1 (m)
         gap: f64,
-        /// a2 [m]
+        /// a2 (m)
         a2: f64,
     },
     /// An input (q, q̇, q̈, x, τ, …) holds NaN or ±inf.
@@ -50,23 +50,30 @@ pub enum Error {
         quantity: &'static str,
     },
     /// Eq. 1 has no real solution: the configuration is outside the workspace.
-    /// `excess` > 0 says by how much [m²] the squared reach falls short.
+    /// `excess` > 0 says by how much (m²) the squared reach falls short.
     OutOfWorkspace {
         /// which limb cannot close
         limb: Limb,
-        /// shortfall of the squared reach [m²] (or of |x2| against a5 for the parallelogram [m])
+        /// shortfall of the squared reach (m²) (or of |x2| against a5 for the parallelogram (m))
         excess: f64,
+    },
+    /// The mass matrix is not positive definite (its Cholesky factorization failed), so the
+    /// forward dynamics has no solution; `det` is its determinant.
+    MassMatrixNotPositiveDefinite {
+        /// det M(q)
+        det: f64,
     },
     /// Inverse kinematics found joint angles, but they assemble the mechanism in the other
     /// mode (platform above the crossing of the distal bars): x is not reachable in the
-    /// working mode. `distance` is |FK(IK(x)) − x| [m].
+    /// working mode. `distance` is |FK(IK(x)) − x| (m).
     OtherAssemblyMode {
-        /// distance between x and the working-mode platform position of the angles found [m]
+        /// distance between x and the working-mode platform position of the angles found (m)
         distance: f64,
     },
-    /// A Jacobian is singular or too close to it: `|value| < tol`.
+    /// The configuration is singular or too close to it: `|value| < tol`.
     Singular {
-        /// "det Jx / a2^2", "det Jq" or "parallelogram sin(theta_H)"
+        /// "det Jx / a2^2", "parallelogram sin(theta_H)" or
+        /// "distance between the circle centres / a2" (coincident circles of eq. 1)
         quantity: &'static str,
         /// its (dimensionless) value
         value: f64,
@@ -110,6 +117,9 @@ impl fmt::Display for Error {
                 f,
                 "outside the workspace: x is reachable only in the other assembly mode (working-mode pose is {distance} m away)"
             ),
+            Error::MassMatrixNotPositiveDefinite { det } => {
+                write!(f, "singular configuration: the mass matrix is not positive definite (det M = {det:e})")
+            }
             Error::Singular { quantity, value, tol } => {
                 write!(f, "singular configuration: |{quantity}| = {:e} < tol = {tol:e}", value.abs())
             }
@@ -118,6 +128,14 @@ impl fmt::Display for Error {
 }
 
 impl std::error::Error for Error {}
+
+/// `Err(NonFinite)` naming the first NaN or ±inf component of `v`.
+pub(crate) fn finite(argument: &'static str, v: &nalgebra::Vector3<f64>) -> Result<(), Error> {
+    match v.iter().position(|c| !c.is_finite()) {
+        Some(component) => Err(Error::NonFinite { argument, component, value: v[component] }),
+        None => Ok(()),
+    }
+}
 
 /// An error in a batched call, with the index of the first offending sample.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -11,7 +11,8 @@ use crate::error::{Error, Limb};
 use crate::lanes::Lane;
 use crate::params::Params;
 
-/// Default threshold on |det Jx| / a2² below which a configuration counts as singular.
+/// Default threshold on |det Jx| / a2² and on sin θ_H = s/a5 of the parallelogram below
+/// which a configuration counts as singular.
 pub const DEFAULT_SINGULAR_TOL: f64 = 1e-6;
 
 /// Forward kinematics refuses circle centres closer than this times a2 (coincident circles:
@@ -68,6 +69,14 @@ pub(crate) fn fk_raw<S: Lane>(p: &Params, q1: S, s2: S, c2: S, s3: S, c3: S) -> 
 
 fn fk_from_trig(p: &Params, q1: f64, s2: f64, c2: f64, s3: f64, c3: f64) -> Result<Vector3<f64>, Error> {
     let (x, r2, h2, d2) = fk_raw(p, q1, s2, c2, s3, c3);
+    check_fk(p, r2, h2, d2)?;
+    Ok(x)
+}
+
+/// The forward kinematics' own checks on the values of [`fk_raw`]: the two circles meet,
+/// and are not (nearly) coincident.
+#[inline(always)]
+pub(crate) fn check_fk(p: &Params, r2: f64, h2: f64, d2: f64) -> Result<(), Error> {
     if !(r2 > 0.0 && h2 >= 0.0) {
         return Err(Error::OutOfWorkspace { limb: Limb::Both, excess: -h2.min(r2) });
     }
@@ -75,7 +84,24 @@ fn fk_from_trig(p: &Params, q1: f64, s2: f64, c2: f64, s3: f64, c3: f64) -> Resu
         // the circles (nearly) coincide: (x2, x3) is undetermined, or decided by round-off
         return Err(Error::Singular { quantity: "distance between the circle centres / a2", value: d2.sqrt() / p.a2(), tol: COINCIDENT_TOL });
     }
-    Ok(x)
+    Ok(())
+}
+
+/// The further checks the dynamics needs: the parallelogram reaches x2 (|x2| < a5), and
+/// neither |det Jx|/a2² nor sin θ_H = s/a5 is below `tol` (nor exactly zero).
+#[inline(always)]
+pub(crate) fn check_configuration(p: &Params, tol: f64, x2: f64, det_jx: f64, s: f64) -> Result<(), Error> {
+    let (a22, a5) = (p.a2() * p.a2(), p.a5());
+    if x2.abs() >= a5 {
+        return Err(Error::OutOfWorkspace { limb: Limb::Central, excess: x2.abs() - a5 });
+    }
+    if !(det_jx.abs() >= tol * a22 && det_jx != 0.0) {
+        return Err(Error::Singular { quantity: "det Jx / a2^2", value: det_jx / a22, tol });
+    }
+    if !(s >= tol * a5 && s > 0.0) {
+        return Err(Error::Singular { quantity: "parallelogram sin(theta_H)", value: s / a5, tol });
+    }
+    Ok(())
 }
 
 /// Inverse kinematics q(x) in closed form, on the branch of the home pose (elbows C and D
@@ -91,6 +117,7 @@ pub fn inverse_kinematics(p: &Params, x: &Vector3<f64>) -> Result<Vector3<f64>, 
         let r = alpha.hypot(beta);
         let k = (rho2 - alpha * alpha - beta * beta - a1 * a1) / (2.0 * a1);
         let ratio = k / r;
+        #[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN ratio must fail too
         if !(ratio.abs() <= 1.0) {
             // squared-reach shortfall: (|k| − r)·2a1 in m²
             return Err(Error::OutOfWorkspace { limb: which, excess: (k.abs() - r) * 2.0 * a1 });
@@ -100,8 +127,8 @@ pub fn inverse_kinematics(p: &Params, x: &Vector3<f64>) -> Result<Vector3<f64>, 
     let q = Vector3::new(x[0], limb(x[1] + dl, Limb::Left)?, limb(-x[1] + dl, Limb::Right)?);
     // eq. 1 holds for q and x, but x may be the other (smaller-x3) root of the forward
     // kinematics of q: then x is not reachable in the working mode
-    let distance = forward_kinematics(p, &q).map_or(f64::INFINITY, |back| (back - x).norm());
-    if !(distance <= 1e-9 * (1.0 + x.norm())) {
+    let distance = (forward_kinematics(p, &q)? - x).norm();
+    if distance > 1e-9 * (1.0 + x.norm()) {
         return Err(Error::OtherAssemblyMode { distance });
     }
     Ok(q)
@@ -119,25 +146,25 @@ pub fn jacobians(p: &Params, q: &Vector3<f64>, x: &Vector3<f64>) -> (Matrix3<f64
 /// configurations at once.
 #[derive(Clone, Copy, Debug)]
 pub struct Configuration<S: Lane = f64> {
-    /// actuator coordinates q = (q1 [m], q2 [rad], q3 [rad])
+    /// actuator coordinates q = (q1 (m), q2 (rad), q3 (rad))
     pub q: Vector3<S>,
-    /// end-effector position x [m]
+    /// end-effector position x (m)
     pub x: Vector3<S>,
     /// (sin q2, cos q2)
     pub sc2: (S, S),
     /// (sin q3, cos q3)
     pub sc3: (S, S),
-    /// u = E − C [m]: row 2 of Jx
+    /// u = E − C (m): row 2 of Jx
     pub u: Vector3<S>,
-    /// w = F − D [m]: row 3 of Jx
+    /// w = F − D (m): row 3 of Jx
     pub w: Vector3<S>,
     /// diagonal of Jq: (1, J_q22, J_q33) [1, m², m²]
     pub jq: Vector3<S>,
-    /// det Jx [m²]
+    /// det Jx (m²)
     pub det_jx: S,
     /// 1 / det Jx [1/m²]
     pub inv_det_jx: S,
-    /// s = √(a5² − x2²) [m]: height of the parallelogram (eq. 5f)
+    /// s = √(a5² − x2²) (m): height of the parallelogram (eq. 5f)
     pub s: S,
 }
 
@@ -148,19 +175,8 @@ impl Configuration {
     pub fn new(p: &Params, q: &Vector3<f64>, singular_tol: f64) -> Result<Self, Error> {
         let (sc2, sc3) = (q[1].sin_cos(), q[2].sin_cos());
         let x = fk_from_trig(p, q[0], sc2.0, sc2.1, sc3.0, sc3.1)?;
-        let a5 = p.a5();
-        if x[1].abs() >= a5 {
-            return Err(Error::OutOfWorkspace { limb: Limb::Central, excess: x[1].abs() - a5 });
-        }
         let c = Self::from_trig(p, q, &x, sc2, sc3);
-        let a22 = p.a2() * p.a2();
-        // exact zero is refused even with singular_tol = 0 (Jx⁻¹ does not exist)
-        if !(c.det_jx.abs() >= singular_tol * a22 && c.det_jx != 0.0) {
-            return Err(Error::Singular { quantity: "det Jx / a2^2", value: c.det_jx / a22, tol: singular_tol });
-        }
-        if !(c.s >= singular_tol * a5 && c.s > 0.0) {
-            return Err(Error::Singular { quantity: "parallelogram sin(theta_H)", value: c.s / a5, tol: singular_tol });
-        }
+        check_configuration(p, singular_tol, x[1], c.det_jx, c.s)?;
         Ok(c)
     }
 
@@ -179,7 +195,7 @@ impl Configuration {
         Matrix3::new(1.0, 0.0, 0.0, self.u[0], self.u[1], self.u[2], self.w[0], self.w[1], self.w[2])
     }
 
-    /// det Jq = J_q22 · J_q33 [m⁴].
+    /// det Jq = J_q22 · J_q33 (m⁴).
     pub fn det_jq(&self) -> f64 {
         self.jq[1] * self.jq[2]
     }
@@ -248,20 +264,20 @@ impl<S: Lane> Configuration<S> {
 /// Velocity- and acceleration-level quantities at one state.
 #[derive(Clone, Copy, Debug)]
 pub struct Motion<S: Lane = f64> {
-    /// end-effector velocity ẋ [m/s]
+    /// end-effector velocity ẋ (m/s)
     pub xd: Vector3<S>,
-    /// end-effector acceleration ẍ [m/s²]
+    /// end-effector acceleration ẍ (m/s²)
     pub xdd: Vector3<S>,
-    /// ∂C/∂q2 [m/rad]
+    /// ∂C/∂q2 (m/rad)
     pub tc: Vector3<S>,
-    /// ∂D/∂q3 [m/rad]
+    /// ∂D/∂q3 (m/rad)
     pub td: Vector3<S>,
-    /// Ċ [m/s]
+    /// Ċ (m/s)
     pub cd: Vector3<S>,
-    /// Ḋ [m/s]
+    /// Ḋ (m/s)
     pub dd: Vector3<S>,
-    /// C̈ [m/s²]
+    /// C̈ (m/s²)
     pub cdd: Vector3<S>,
-    /// D̈ [m/s²]
+    /// D̈ (m/s²)
     pub ddd: Vector3<S>,
 }

@@ -26,6 +26,11 @@ pub mod params;
 #[cfg(feature = "python")]
 mod python;
 
+/// The Rust example of README.md, compiled and run as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../../README.md")]
+pub struct ReadmeDoctests;
+
 pub use dynamics::Model;
 pub use error::{BatchError, Error, Limb};
 pub use mechanism::Mechanism;

@@ -4,24 +4,23 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::dynamics::{self, Model};
-use crate::error::Error;
+use crate::error::{finite, Error};
 use crate::kinematics::{self, Configuration, DEFAULT_SINGULAR_TOL};
 use crate::params::Params;
 
 /// The mechanism: immutable [`Params`] and the singularity threshold in force.
-/// Every method checks its inputs for NaN/inf and returns a typed [`Error`]; none allocates.
+/// Every method checks its inputs for NaN/inf and returns a typed [`Error`]; none allocates
+/// (the batched calls of [`crate::batch`] allocate only a short task list when they run in
+/// parallel).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Mechanism {
     params: Params,
     singular_tol: f64,
 }
 
-fn finite(argument: &'static str, v: &Vector3<f64>) -> Result<(), Error> {
-    match v.iter().position(|c| !c.is_finite()) {
-        Some(component) => Err(Error::NonFinite { argument, component, value: v[component] }),
-        None => Ok(()),
-    }
-}
+
+/// (x, ẋ, ẍ) of the end effector.
+pub type PositionVelocityAcceleration = (Vector3<f64>, Vector3<f64>, Vector3<f64>);
 
 /// Refuses a non-finite result (overflow from huge but finite inputs).
 fn checked<T: AsRef<[f64]>>(quantity: &'static str, v: T) -> Result<T, Error> {
@@ -63,7 +62,7 @@ impl Mechanism {
         Configuration::new(&self.params, q, self.singular_tol)
     }
 
-    /// Forward kinematics x(q) [m] (working mode of NOTES.md).
+    /// Forward kinematics x(q) (m) (working mode of NOTES.md).
     pub fn forward_kinematics(&self, q: &Vector3<f64>) -> Result<Vector3<f64>, Error> {
         finite("q", q)?;
         kinematics::forward_kinematics(&self.params, q)
@@ -75,11 +74,11 @@ impl Mechanism {
         q: &Vector3<f64>,
         qd: &Vector3<f64>,
         qdd: &Vector3<f64>,
-    ) -> Result<(Vector3<f64>, Vector3<f64>, Vector3<f64>), Error> {
+    ) -> Result<PositionVelocityAcceleration, Error> {
         finite("q", q)?;
         finite("qd", qd)?;
         finite("qdd", qdd)?;
-        let c = self.configuration(q)?;
+        let c = Configuration::new(&self.params, q, self.singular_tol)?;
         let m = c.motion(&self.params, qd, qdd);
         Ok((c.x, checked("xd", m.xd)?, checked("xdd", m.xdd)?))
     }
@@ -107,7 +106,7 @@ impl Mechanism {
         finite("q", q)?;
         finite("qd", qd)?;
         finite("qdd", qdd)?;
-        let c = self.configuration(q)?;
+        let c = Configuration::new(&self.params, q, self.singular_tol)?;
         checked("tau", dynamics::inverse_dynamics(&self.params, model, &c, qd, qdd))
     }
 
@@ -120,7 +119,7 @@ impl Mechanism {
     pub fn bias_forces(&self, model: Model, q: &Vector3<f64>, qd: &Vector3<f64>) -> Result<Vector3<f64>, Error> {
         finite("q", q)?;
         finite("qd", qd)?;
-        let c = self.configuration(q)?;
+        let c = Configuration::new(&self.params, q, self.singular_tol)?;
         checked("h", dynamics::bias_forces(&self.params, model, &c, qd))
     }
 
@@ -135,7 +134,7 @@ impl Mechanism {
         finite("q", q)?;
         finite("qd", qd)?;
         finite("tau", tau)?;
-        let c = self.configuration(q)?;
+        let c = Configuration::new(&self.params, q, self.singular_tol)?;
         checked("qdd", dynamics::forward_dynamics(&self.params, model, &c, qd, tau)?)
     }
 }

@@ -53,53 +53,53 @@ macro_rules! params {
 }
 
 params! {
-    /// Half distance between the base revolute joints A and B [m].
+    /// Half distance between the base revolute joints A and B (m).
     L,
-    /// Half distance between the platform spherical joints E and F [m].
+    /// Half distance between the platform spherical joints E and F (m).
     l,
-    /// Length of the proximal bars AC and BD [m].
+    /// Length of the proximal bars AC and BD (m).
     a1,
-    /// Length of the distal bars CE and DF [m].
+    /// Length of the distal bars CE and DF (m).
     a2,
-    /// Table 1 length a4 [m]; enters no equation.
+    /// Table 1 length a4 (m); enters no equation.
     a4,
-    /// Length of the parallelogram bars [m].
+    /// Length of the parallelogram bars (m).
     a5,
-    /// Table 1 length a6 [m]; enters no equation.
+    /// Table 1 length a6 (m); enters no equation.
     a6,
-    /// Mass of each proximal bar [kg].
+    /// Mass of each proximal bar (kg).
     m1,
-    /// Mass of each distal bar [kg].
+    /// Mass of each distal bar (kg).
     m2,
-    /// Mass of the platform [kg].
+    /// Mass of the platform (kg).
     m3,
-    /// Mass of the first slider H of the central limb [kg].
+    /// Mass of the first slider H of the central limb (kg).
     m4,
-    /// Total mass of the parallelogram bars [kg] (NOTES.md: eq. 4's 2·m5 is a misprint).
+    /// Total mass of the parallelogram bars (kg) (NOTES.md: eq. 4's 2·m5 is a misprint).
     m5,
-    /// Mass of the body I of the central limb [kg].
+    /// Mass of the body I of the central limb (kg).
     m6,
-    /// Load mass carried by the platform [kg]; may be zero.
+    /// Load mass carried by the platform (kg); may be zero.
     M,
-    /// Gravity along +x3 (x3 points down) [m/s²].
+    /// Gravity along +x3 (x3 points down) (m/s²).
     g,
-    /// Moment of inertia of each proximal bar about its centre, axis ∥ x1 [kg·m²] (distributed model).
+    /// Moment of inertia of each proximal bar about its centre, axis ∥ x1 (kg·m²) (distributed model).
     I_AC,
-    /// Transverse moment of each distal bar about its centre [kg·m²] (distributed model).
+    /// Transverse moment of each distal bar about its centre (kg·m²) (distributed model).
     I_CE,
-    /// Sum over the parallelogram bars of their moments about their centres, axis ∥ x1 [kg·m²].
+    /// Sum over the parallelogram bars of their moments about their centres, axis ∥ x1 (kg·m²).
     I_par,
-    /// Viscous friction of actuator 1 [N·s/m] (zero by default, as in the paper).
+    /// Viscous friction of actuator 1 (N·s/m) (zero by default, as in the paper).
     fv1,
-    /// Viscous friction of actuator 2 [N·m·s/rad].
+    /// Viscous friction of actuator 2 (N·m·s/rad).
     fv2,
-    /// Viscous friction of actuator 3 [N·m·s/rad].
+    /// Viscous friction of actuator 3 (N·m·s/rad).
     fv3,
-    /// Coulomb friction of actuator 1 [N].
+    /// Coulomb friction of actuator 1 (N).
     fc1,
-    /// Coulomb friction of actuator 2 [N·m].
+    /// Coulomb friction of actuator 2 (N·m).
     fc2,
-    /// Coulomb friction of actuator 3 [N·m].
+    /// Coulomb friction of actuator 3 (N·m).
     fc3,
     /// Velocity scale of the smooth Coulomb law fc·tanh(q̇/v_eps) [m/s or rad/s];
     /// 0 means the exact law fc·sign(q̇) (sign(0) = 0).
@@ -140,7 +140,8 @@ impl Default for RawParams {
 }
 
 impl Params {
-    /// Validates `raw`: every field finite; lengths and bar masses > 0; `M`, the inertias
+    /// Validates `raw`: every field finite; all lengths (a4 and a6 included) and the masses
+    /// m1…m6 > 0; `M`, the inertias
     /// and the friction coefficients ≥ 0; `g` any finite value; and a geometry that can be
     /// assembled (|L − l| − a1 < a2).
     pub fn new(raw: RawParams) -> Result<Self, Error> {
@@ -213,21 +214,16 @@ mod tests {
 
     #[test]
     fn rejects_bad_values_with_the_numbers() {
-        let mut raw = RawParams::default();
-        raw.a2 = -0.3;
+        let raw = RawParams { a2: -0.3, ..RawParams::default() };
         assert_eq!(
             Params::new(raw),
             Err(Error::InvalidParameter { name: "a2", value: -0.3, requirement: "> 0" })
         );
-        let mut raw = RawParams::default();
-        raw.I_CE = f64::NAN;
+        let raw = RawParams { I_CE: f64::NAN, ..RawParams::default() };
         assert!(matches!(Params::new(raw), Err(Error::InvalidParameter { name: "I_CE", .. })));
-        let mut raw = RawParams::default();
-        raw.M = 0.0;
-        raw.I_AC = 0.0;
+        let raw = RawParams { M: 0.0, I_AC: 0.0, ..RawParams::default() };
         assert!(Params::new(raw).is_ok());
-        let mut raw = RawParams::default();
-        raw.L = 1.0;
+        let mut raw = RawParams { L: 1.0, ..RawParams::default() };
         assert!(matches!(Params::new(raw), Err(Error::CannotAssemble { .. })));
         assert!(!raw.set("nope", 1.0));
     }

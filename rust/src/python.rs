@@ -19,18 +19,9 @@ const RELEASE_GIL_FROM: usize = 64;
 
 type ArrayIn<'py> = PyArrayLikeDyn<'py, f64, AllowTypeChange>;
 
-/// Raises the `asymbot.errors` class that matches `e`, with `prefix` before the message.
-fn to_pyerr(py: Python<'_>, e: &Error, index: Option<usize>) -> PyErr {
-    let class = match e {
-        Error::InvalidParameter { .. } | Error::CannotAssemble { .. } => "ParameterError",
-        Error::OutOfWorkspace { .. } | Error::OtherAssemblyMode { .. } => "WorkspaceError",
-        Error::Singular { .. } => "SingularityError",
-        _ => "AsymbotError",
-    };
-    let msg = match index {
-        Some(i) => BatchError { index: i, error: *e }.to_string(),
-        None => e.to_string(),
-    };
+/// An exception of the `asymbot.errors` class `class` (a ValueError if that cannot be
+/// imported), with the batch index as its `index` attribute.
+fn asymbot_error(py: Python<'_>, class: &str, msg: String, index: Option<usize>) -> PyErr {
     let lookup = || -> PyResult<PyErr> {
         let cls = py.import("asymbot.errors")?.getattr(class)?;
         let err = PyErr::from_type(cls.cast_into::<PyType>()?, msg.clone());
@@ -39,7 +30,22 @@ fn to_pyerr(py: Python<'_>, e: &Error, index: Option<usize>) -> PyErr {
         }
         Ok(err)
     };
-    lookup().unwrap_or_else(|_| PyValueError::new_err(msg))
+    lookup().unwrap_or_else(|_| PyValueError::new_err(msg.clone()))
+}
+
+/// The `asymbot.errors` exception that matches `e`, prefixed "sample i: " in a batch.
+fn to_pyerr(py: Python<'_>, e: &Error, index: Option<usize>) -> PyErr {
+    let class = match e {
+        Error::InvalidParameter { .. } | Error::CannotAssemble { .. } => "ParameterError",
+        Error::OutOfWorkspace { .. } | Error::OtherAssemblyMode { .. } => "WorkspaceError",
+        Error::Singular { .. } | Error::MassMatrixNotPositiveDefinite { .. } => "SingularityError",
+        _ => "AsymbotError",
+    };
+    let msg = match index {
+        Some(i) => BatchError { index: i, error: *e }.to_string(),
+        None => e.to_string(),
+    };
+    asymbot_error(py, class, msg, index)
 }
 
 fn batch_err(py: Python<'_>, e: BatchError) -> PyErr {
@@ -57,12 +63,8 @@ fn parse_model(model: Option<&Bound<'_, PyAny>>, default: Model) -> PyResult<Mod
         .ok_or_else(|| PyValueError::new_err(format!("model must be 'lumped' or 'distributed', got {}", model.repr().map_or_else(|_| "?".into(), |r| r.to_string()))))
 }
 
-fn check_dt(dt: f64) -> PyResult<()> {
-    if dt.is_finite() && dt > 0.0 {
-        Ok(())
-    } else {
-        Err(PyValueError::new_err(format!("dt must be finite and > 0, got {dt}")))
-    }
+fn check_dt(py: Python<'_>, dt: f64) -> PyResult<()> {
+    control::check_dt(dt).map_err(|e| to_pyerr(py, &e, None))
 }
 
 /// Input rows: one sample of shape (3,) or a batch of shape (N, 3).
@@ -127,10 +129,7 @@ where
 }
 
 fn parameter_error(py: Python<'_>, msg: String) -> PyErr {
-    py.import("asymbot.errors")
-        .and_then(|m| m.getattr("ParameterError"))
-        .and_then(|c| Ok(PyErr::from_type(c.cast_into::<PyType>()?, msg.clone())))
-        .unwrap_or_else(|_| PyValueError::new_err(msg))
+    asymbot_error(py, "ParameterError", msg, None)
 }
 
 /// Validated parameters from an `asymbot.Params` (or any object with its fields).
@@ -196,9 +195,9 @@ impl PyMechanism {
     }
 
     /// simulate(q0, qd0, tau, dt, model="lumped") -> (q, qd, residual): the plant under the
-    /// torque sequence tau (N, 3), each row held over one step of dt [s] (RK4). Returns the
+    /// torque sequence tau (N, 3), each row held over one step of dt (s) (RK4). Returns the
     /// N + 1 states from (q0, qd0) on, (N + 1, 3) each, and the eq. 1 residual of the
-    /// end-effector position integrated alongside, (N + 1,) [m²].
+    /// end-effector position integrated alongside, (N + 1,) (m²).
     #[pyo3(signature = (q0, qd0, tau, dt, model = None))]
     fn simulate<'py>(
         &self,
@@ -210,7 +209,7 @@ impl PyMechanism {
         model: Option<Bound<'_, PyAny>>,
     ) -> PyResult<Bound<'py, PyTuple>> {
         let (m, model) = (self.inner, parse_model(model.as_ref(), Model::Lumped)?);
-        check_dt(dt)?;
+        check_dt(py, dt)?;
         let start = start_state(py, &m, vec3("q0", &q0)?, vec3("qd0", &qd0)?)?;
         let tau = rows("tau", &tau)?;
         let n = tau.batch.ok_or_else(|| PyValueError::new_err("tau must have shape (N, 3)"))?;
@@ -369,11 +368,10 @@ fn vec3(name: &str, a: &ArrayIn<'_>) -> PyResult<nalgebra::Vector3<f64>> {
 }
 
 /// A gain given as a scalar (same on every joint) or a (3,) array.
-fn gains(py: Python<'_>, name: &str, g: &Bound<'_, PyAny>) -> PyResult<nalgebra::Vector3<f64>> {
+fn gains(name: &str, g: &Bound<'_, PyAny>) -> PyResult<nalgebra::Vector3<f64>> {
     if let Ok(v) = g.extract::<f64>() {
         return Ok(nalgebra::Vector3::repeat(v));
     }
-    let _ = py;
     vec3(name, &g.extract::<ArrayIn<'_>>()?)
 }
 
@@ -400,9 +398,10 @@ impl PyComputedTorque {
         kp: Option<Bound<'_, PyAny>>,
         kd: Option<Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let default = ComputedTorque::critically_damped(mechanism.inner, parse_model(model.as_ref(), Model::Lumped)?, 2.0 * std::f64::consts::PI * 20.0);
-        let kp = match kp { Some(k) => gains(py, "kp", &k)?, None => default.kp };
-        let kd = match kd { Some(k) => gains(py, "kd", &k)?, None => default.kd };
+        let default = ComputedTorque::critically_damped(mechanism.inner, parse_model(model.as_ref(), Model::Lumped)?, 2.0 * std::f64::consts::PI * 20.0)
+            .map_err(|e| to_pyerr(py, &e, None))?;
+        let kp = match kp { Some(k) => gains("kp", &k)?, None => default.kp };
+        let kd = match kd { Some(k) => gains("kd", &k)?, None => default.kd };
         let inner = ComputedTorque::new(default.mechanism, default.model, kp, kd).map_err(|e| to_pyerr(py, &e, None))?;
         Ok(PyComputedTorque { inner })
     }
@@ -439,10 +438,10 @@ impl PyComputedTorque {
     }
 
     /// track(plant, q_des, qd_des, qdd_des, dt, plant_model="distributed", q0=None, qd0=None)
-    /// -> (q, qd, tau, residual): closed loop over the reference (N, 3) sampled every dt [s];
+    /// -> (q, qd, tau, residual): closed loop over the reference (N, 3) sampled every dt (s);
     /// the plant (a Mechanism, integrated by RK4 under zero-order hold) starts at (q0, qd0),
     /// by default the reference's first sample. Returns the plant's q, qd and the commands
-    /// tau, (N, 3) each, and the eq. 1 drift (N,) [m²].
+    /// tau, (N, 3) each, and the eq. 1 drift (N,) (m²).
     #[pyo3(signature = (plant, q_des, qd_des, qdd_des, dt, plant_model = None, q0 = None, qd0 = None))]
     #[allow(clippy::too_many_arguments)]
     fn track<'py>(
@@ -461,7 +460,7 @@ impl PyComputedTorque {
         let (qr, qdr, qddr) = (rows("q_des", &q_des)?, rows("qd_des", &qd_des)?, rows("qdd_des", &qdd_des)?);
         same_shape(&["q_des", "qd_des", "qdd_des"], &[&qr, &qdr, &qddr])?;
         let n = qr.batch.ok_or_else(|| PyValueError::new_err("q_des must have shape (N, 3)"))?;
-        check_dt(dt)?;
+        check_dt(py, dt)?;
         let first = |r: &Rows<'_>, name: &str| -> PyResult<nalgebra::Vector3<f64>> {
             if r.data.len() < 3 {
                 return Err(PyValueError::new_err(format!("the reference is empty: give {name}")));

@@ -13,7 +13,7 @@ use crate::params::Params;
 /// - AC, BD: I_AC·q̈2 and I_AC·q̈3 on q2, q3.
 /// - parallelogram: I_par·θ̈_H·∂θ_H/∂x2 on x2, with x2 = −a5 cos θ_H, s = a5 sin θ_H, so
 ///   θ̇_H = ẋ2/s, θ̈_H = (ẍ2 + x2 ẋ2²/s²)/s and ∂θ_H/∂x2 = 1/s (the paper's δx2/(a5 sin θ_H)).
-/// - CE, DF (eq. 7–15): with r = E − C, ω = r × ṙ/a2² (eq. 9, no spin about the bar) and
+/// - CE, DF (eq. 7–15): with r = E − C, ω = r × ṙ/a2² (eq. 9 corrected: the paper omits the 1/a2², erratum 7 of docs/errata.md; no spin about the bar) and
 ///   ω̇ = r × r̈/a2² (not printed in the paper). ω ⊥ r makes I·ω = I_CE·ω and the gyroscopic
 ///   term ω × (I·ω) vanish, and eq. 15's J_ωᵀ I_CE ω̇ reduces to (∂r/∂q)ᵀ·(I_CE/a2²)·r̈⊥,
 ///   where r̈⊥ = r̈ − r (r·r̈)/a2² = r̈ + r |ṙ|²/a2² is r̈ without its component along the bar.

@@ -45,7 +45,7 @@ impl FromStr for Model {
 pub(crate) struct Forces<S: Lane> {
     /// (K1, K2, K3) [N, N·m, N·m]
     pub kq: Vector3<S>,
-    /// force on the end-effector coordinates [N]; the appendix's (0, K4 + K5, K6)
+    /// force on the end-effector coordinates (N); the appendix's (0, K4 + K5, K6)
     pub fx: Vector3<S>,
 }
 
@@ -93,7 +93,7 @@ pub fn gravity_forces(p: &Params, model: Model, c: &Configuration) -> Vector3<f6
     inverse_dynamics(p, model, c, &z, &z)
 }
 
-/// Bias forces h(q, q̇) = τ(q, q̇, 0): gravity, Coriolis and centrifugal terms.
+/// Bias forces h(q, q̇) = τ(q, q̇, 0): gravity, Coriolis, centrifugal and friction terms.
 pub fn bias_forces(p: &Params, model: Model, c: &Configuration, qd: &Vector3<f64>) -> Vector3<f64> {
     inverse_dynamics(p, model, c, qd, &Vector3::zeros())
 }
@@ -119,6 +119,6 @@ pub fn forward_dynamics(
     let h = bias_forces(p, model, c, qd);
     match mm.cholesky() {
         Some(ch) => Ok(ch.solve(&(tau - h))),
-        None => Err(Error::Singular { quantity: "mass matrix (not positive definite)", value: mm.determinant(), tol: 0.0 }),
+        None => Err(Error::MassMatrixNotPositiveDefinite { det: mm.determinant() }),
     }
 }
