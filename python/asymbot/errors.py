@@ -19,4 +19,5 @@ class WorkspaceError(AsymbotError):
 
 
 class SingularityError(AsymbotError):
-    """A configuration is at or too near a singularity (det Jx, det Jq, or the parallelogram)."""
+    """A configuration is at or too near a singularity: det Jx, a flat parallelogram, coincident
+    circles of eq. 1, or a mass matrix that is not positive definite."""
