@@ -128,6 +128,21 @@ where
     })
 }
 
+/// A new output array of shape `batch`×`tail`, filled by `f` (with the GIL released for long
+/// batches, see [`run`]).
+fn compute<'py, F>(py: Python<'py>, batch: Option<usize>, tail: &[usize], f: F) -> PyResult<Bound<'py, PyAny>>
+where
+    F: FnOnce(&mut [f64]) -> Result<(), BatchError> + Send,
+{
+    let out = output(py, batch, tail);
+    {
+        let mut w = out.readwrite();
+        let slice = w.as_slice_mut()?;
+        run(py, batch, || f(slice))?;
+    }
+    Ok(out.into_any())
+}
+
 fn parameter_error(py: Python<'_>, msg: String) -> PyErr {
     asymbot_error(py, "ParameterError", msg, None)
 }
@@ -234,15 +249,7 @@ impl PyMechanism {
         let m = self.inner;
         let q = rows("q", &q)?;
         match (qd, qdd) {
-            (None, None) => {
-                let x = output(py, q.batch, &[3]);
-                {
-                    let mut xw = x.readwrite();
-                    let xs = xw.as_slice_mut()?;
-                    run(py, q.batch, || m.forward_kinematics_batch(&q.data, xs))?;
-                }
-                Ok(x.into_any())
-            }
+            (None, None) => compute(py, q.batch, &[3], |out| m.forward_kinematics_batch(&q.data, out)),
             (Some(qd), Some(qdd)) => {
                 let (qd, qdd) = (rows("qd", &qd)?, rows("qdd", &qdd)?);
                 same_shape(&["q", "qd", "qdd"], &[&q, &qd, &qdd])?;
@@ -263,13 +270,7 @@ impl PyMechanism {
     fn inverse_kinematics<'py>(&self, py: Python<'py>, x: ArrayIn<'py>) -> PyResult<Bound<'py, PyAny>> {
         let m = self.inner;
         let x = rows("x", &x)?;
-        let q = output(py, x.batch, &[3]);
-        {
-            let mut qw = q.readwrite();
-            let qs = qw.as_slice_mut()?;
-            run(py, x.batch, || m.inverse_kinematics_batch(&x.data, qs))?;
-        }
-        Ok(q.into_any())
+        compute(py, x.batch, &[3], |out| m.inverse_kinematics_batch(&x.data, out))
     }
 
     /// jacobians(q) -> (Jx, Jq) of eq. 2, each (3, 3) or (N, 3, 3).
@@ -298,13 +299,7 @@ impl PyMechanism {
         let (m, model) = (self.inner, parse_model(model.as_ref(), Model::Lumped)?);
         let (q, qd, qdd) = (rows("q", &q)?, rows("qd", &qd)?, rows("qdd", &qdd)?);
         same_shape(&["q", "qd", "qdd"], &[&q, &qd, &qdd])?;
-        let tau = output(py, q.batch, &[3]);
-        {
-            let mut w = tau.readwrite();
-            let ts = w.as_slice_mut()?;
-            run(py, q.batch, || m.inverse_dynamics_batch(model, &q.data, &qd.data, &qdd.data, ts))?;
-        }
-        Ok(tau.into_any())
+        compute(py, q.batch, &[3], |out| m.inverse_dynamics_batch(model, &q.data, &qd.data, &qdd.data, out))
     }
 
     /// mass_matrix(q, model="lumped") -> M, (3, 3) or (N, 3, 3), symmetric positive definite.
@@ -312,13 +307,7 @@ impl PyMechanism {
     fn mass_matrix<'py>(&self, py: Python<'py>, q: ArrayIn<'py>, model: Option<Bound<'_, PyAny>>) -> PyResult<Bound<'py, PyAny>> {
         let (m, model) = (self.inner, parse_model(model.as_ref(), Model::Lumped)?);
         let q = rows("q", &q)?;
-        let mm = output(py, q.batch, &[3, 3]);
-        {
-            let mut w = mm.readwrite();
-            let ms = w.as_slice_mut()?;
-            run(py, q.batch, || m.mass_matrix_batch(model, &q.data, ms))?;
-        }
-        Ok(mm.into_any())
+        compute(py, q.batch, &[3, 3], |out| m.mass_matrix_batch(model, &q.data, out))
     }
 
     /// bias_forces(q, qd, model="lumped") -> h = tau(q, qd, 0): gravity, Coriolis, centrifugal.
@@ -327,13 +316,7 @@ impl PyMechanism {
         let (m, model) = (self.inner, parse_model(model.as_ref(), Model::Lumped)?);
         let (q, qd) = (rows("q", &q)?, rows("qd", &qd)?);
         same_shape(&["q", "qd"], &[&q, &qd])?;
-        let h = output(py, q.batch, &[3]);
-        {
-            let mut w = h.readwrite();
-            let hs = w.as_slice_mut()?;
-            run(py, q.batch, || m.bias_forces_batch(model, &q.data, &qd.data, hs))?;
-        }
-        Ok(h.into_any())
+        compute(py, q.batch, &[3], |out| m.bias_forces_batch(model, &q.data, &qd.data, out))
     }
 
     /// forward_dynamics(q, qd, tau, model="lumped") -> qdd = M⁻¹(tau − h).
@@ -349,13 +332,7 @@ impl PyMechanism {
         let (m, model) = (self.inner, parse_model(model.as_ref(), Model::Lumped)?);
         let (q, qd, tau) = (rows("q", &q)?, rows("qd", &qd)?, rows("tau", &tau)?);
         same_shape(&["q", "qd", "tau"], &[&q, &qd, &tau])?;
-        let qdd = output(py, q.batch, &[3]);
-        {
-            let mut w = qdd.readwrite();
-            let s = w.as_slice_mut()?;
-            run(py, q.batch, || m.forward_dynamics_batch(model, &q.data, &qd.data, &tau.data, s))?;
-        }
-        Ok(qdd.into_any())
+        compute(py, q.batch, &[3], |out| m.forward_dynamics_batch(model, &q.data, &qd.data, &tau.data, out))
     }
 }
 
