@@ -116,16 +116,20 @@ def test_simulation_arguments():
     assert np.all(np.abs(heavy.tau_lumped[:, 1:]) > 0) and not np.allclose(heavy.tau_lumped, coarse.tau_lumped)
 
 
-def test_reference_fallback_matches_engine(monkeypatch):
-    """With ``asymbot.mechanism`` unimportable, ``_engine`` falls back to the numpy reference,
-    and the results agree with the Rust core."""
+def test_reference_matches_engine():
+    """The numpy reference reproduces the simulation computed by the Rust core."""
+    from asymbot import reference
+
     fast = paper.simulation(2, dt=0.01)
-    monkeypatch.setitem(sys.modules, "asymbot.mechanism", None)
-    eng = paper._engine(Params.paper())
-    assert paper.engine_name(eng) == "numpy reference"
-    slow = paper.simulation(2, dt=0.01)
+    p = Params.paper()
+    x, xd, xdd = reference.forward_kinematics(p, fast.q, fast.qd, fast.qdd)
+    slow = {
+        "x": x, "xd": xd, "xdd": xdd,
+        "tau_lumped": reference.inverse_dynamics(p, fast.q, fast.qd, fast.qdd, model="lumped"),
+        "tau_distributed": reference.inverse_dynamics(p, fast.q, fast.qd, fast.qdd, model="distributed"),
+    }
     for name in ("x", "xd", "xdd", "tau_lumped", "tau_distributed"):
-        np.testing.assert_allclose(getattr(slow, name), getattr(fast, name), rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(slow[name], getattr(fast, name), rtol=1e-10, atol=1e-12)
 
 
 def test_paper_reports_table():

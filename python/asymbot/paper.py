@@ -7,7 +7,7 @@ The actuated joints follow
 with K1 = 0.1 m and K2 = K3 = π/12 rad; simulation 1 uses k = (2, 5, 5) rad/s for 5 s and
 simulation 2 k = (10, 25, 35) rad/s for 1 s (Table 1 for everything else). Joint velocities and
 accelerations are the analytic derivatives; the end-effector motion and both torque models come
-from the engine returned by :func:`_engine`.
+from the Rust core (:class:`asymbot.Mechanism`).
 """
 
 from __future__ import annotations
@@ -55,45 +55,11 @@ PAPER_REPORTS: Mapping[str, Any] = {
 }
 
 
-class _ReferenceEngine:
-    """The numpy reference with ``p`` bound: the same methods as ``asymbot.Mechanism``."""
-
-    def __init__(self, p: Params) -> None:
-        from . import reference
-
-        self._ref = reference
-        self.params = p
-
-    def forward_kinematics(self, q, qd=None, qdd=None):
-        if qd is None and qdd is None:
-            return self._ref.forward_kinematics(self.params, q)
-        return self._ref.forward_kinematics(self.params, q, qd, qdd)
-
-    def inverse_kinematics(self, x):
-        return self._ref.inverse_kinematics(self.params, x)
-
-    def jacobians(self, q):
-        return self._ref.jacobians(self.params, q)
-
-    def inverse_dynamics(self, q, qd, qdd, model="lumped"):
-        return self._ref.inverse_dynamics(self.params, q, qd, qdd, model=model)
-
-
 def _engine(p: Params):
-    """The kinematics/dynamics engine for ``p``: the Rust core, else the numpy reference.
+    """The kinematics/dynamics engine for ``p``: the Rust core."""
+    from .mechanism import Mechanism
 
-    Once the compiled core is always present this becomes ``return Mechanism(p)``.
-    """
-    try:
-        from .mechanism import Mechanism
-    except ImportError:
-        return _ReferenceEngine(p)
     return Mechanism(p)
-
-
-def engine_name(engine: Any) -> str:
-    """``"rust"`` for the compiled core, ``"numpy reference"`` for the fallback."""
-    return "numpy reference" if isinstance(engine, _ReferenceEngine) else "rust"
 
 
 def joint_trajectory(

@@ -302,7 +302,7 @@ def reproduce(
     if timing_sim is not None:
         cost = time_engine(engine, timing_sim)
         summary["timing"] = {
-            "engine": paper.engine_name(engine),
+            "engine": "rust",
             "samples_per_call": len(timing_sim.t),
             "lumped_s_per_sample": cost["lumped"],
             "distributed_s_per_sample": cost["distributed"],

@@ -405,21 +405,13 @@ def forward_kinematics(p: Params, q) -> np.ndarray:
 
 def ours_name() -> str:
     """Which implementation :func:`compare` checks by default."""
-    try:
-        from .mechanism import Mechanism  # noqa: F401
-    except ImportError:
-        return "asymbot.reference (numpy)"
     return "asymbot.Mechanism (Rust core)"
 
 
 def default_ours(p: Params, q, qd, qdd, model: str) -> np.ndarray:
-    """Our closed form: ``asymbot.Mechanism`` (Rust core) if it imports, else the reference."""
-    try:
-        from .mechanism import Mechanism
-    except ImportError:
-        from . import reference
+    """Our closed form: ``asymbot.Mechanism`` (the Rust core)."""
+    from .mechanism import Mechanism
 
-        return np.asarray(reference.inverse_dynamics(p, q, qd, qdd, model=model), dtype=float)
     return np.asarray(Mechanism(p).inverse_dynamics(q, qd, qdd, model=model), dtype=float)
 
 
