@@ -1,14 +1,19 @@
 //! Criterion benchmarks of the core: scalar calls and batched kernels per sample (inverse
 //! dynamics and the regressor of identification side by side), and a floor
-//! (read a sample, the unavoidable sin/cos and square roots, write three outputs).
+//! (read a sample, the unavoidable sin/cos and square roots, write three outputs); per SIMD
+//! level (`simd/<level>/...`), batched inverse dynamics at N = 1e3 on one thread and N = 1e6
+//! on one and on all threads, the floor vectorised at that level, and inverse kinematics.
 //! Run with `cargo bench`; per-sample figures are the reported time divided by N
 //! (criterion prints them as throughput in elements/s).
 
 use std::f64::consts::FRAC_PI_4;
 use std::hint::black_box;
+use std::time::Duration;
 
 use asymbot::paper::SIMULATION_2;
-use asymbot::{batch::map_rows, Mechanism, Model, OnError, Params};
+use asymbot::simd::Level;
+use asymbot::trig::sin_cos;
+use asymbot::{batch::map_rows, Assembly, Mechanism, Model, OnError, Params};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use nalgebra::Vector3;
 
@@ -71,5 +76,86 @@ fn batched(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, scalar, batched);
+/// The floor on `L` lanes: per group of L samples, load q, q̇, q̈, the lanes' sin/cos of q2
+/// and q3, two square roots, store three outputs (the same arithmetic as [`floor`]).
+#[inline(always)]
+fn floor_lanes<const L: usize>(q: &[f64], qd: &[f64], qdd: &[f64], out: &mut [f64]) {
+    for (i, o) in out.chunks_exact_mut(3 * L).enumerate() {
+        let at = |a: &[f64], k: usize| -> [f64; L] { std::array::from_fn(|j| a[3 * (L * i + j) + k]) };
+        let (q0, q1, q2) = (at(q, 0), at(q, 1), at(q, 2));
+        let ((s2, c2), (s3, c3)) = (sin_cos(q1), sin_cos(q2));
+        for j in 0..L {
+            let h = (0.09 - q0[j] * q0[j] - 0.25 * (c2[j] - c3[j]) * (c2[j] - c3[j])).sqrt();
+            let s = (0.0625 - (s2[j] - s3[j]) * (s2[j] - s3[j])).sqrt();
+            let r = 3 * (L * i + j);
+            o[3 * j] = h + qd[r] + qdd[r];
+            o[3 * j + 1] = s2[j] * c3[j] + qd[r + 1] + qdd[r + 1];
+            o[3 * j + 2] = s3[j] * c2[j] * s + qd[r + 2] + qdd[r + 2];
+        }
+    }
+}
+
+#[target_feature(enable = "avx2,fma")]
+unsafe fn floor_avx2(q: &[f64], qd: &[f64], qdd: &[f64], out: &mut [f64]) {
+    floor_lanes::<4>(q, qd, qdd, out)
+}
+
+#[target_feature(enable = "avx2,fma,avx512f,avx512dq,avx512vl")]
+unsafe fn floor_avx512(q: &[f64], qd: &[f64], qdd: &[f64], out: &mut [f64]) {
+    floor_lanes::<8>(q, qd, qdd, out)
+}
+
+/// The floor vectorised at `level` (N a multiple of 8).
+fn floor_at(level: Level, q: &[f64], qd: &[f64], qdd: &[f64], out: &mut [f64]) {
+    assert!(level.available());
+    match level {
+        Level::Scalar => floor_lanes::<1>(q, qd, qdd, out),
+        Level::Sse2 => floor_lanes::<4>(q, qd, qdd, out),
+        // SAFETY: the CPU has AVX2 and FMA (Level::available's run-time detection, asserted)
+        Level::Avx2 => unsafe { floor_avx2(q, qd, qdd, out) },
+        // SAFETY: the CPU has AVX-512F/DQ/VL, AVX2 and FMA (Level::available, asserted)
+        Level::Avx512 => unsafe { floor_avx512(q, qd, qdd, out) },
+    }
+}
+
+/// Per SIMD level: batched inverse dynamics at N = 1e3 (one thread) and N = 1e6 (one thread
+/// and all threads), the floor vectorised at that level, and batched inverse kinematics.
+fn levels(c: &mut Criterion) {
+    let one_thread = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let mut g = c.benchmark_group("simd");
+    g.sample_size(10).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(2));
+    for level in Level::ALL.into_iter().filter(|l| l.available()) {
+        let m = Mechanism::new(Params::paper()).with_simd_level(level).unwrap();
+        for n in [1_000usize, 1_000_000] {
+            let (q, qd, qdd) = sim2(n);
+            let mut out = vec![0.0; 3 * n];
+            g.throughput(Throughput::Elements(n as u64));
+            g.bench_with_input(BenchmarkId::new(format!("{level}/floor"), n), &n, |b, _| {
+                b.iter(|| floor_at(level, &q, &qd, &qdd, &mut out))
+            });
+            for (name, model) in [("lumped", Model::Lumped), ("distributed", Model::Distributed)] {
+                let id =
+                    |out: &mut [f64]| m.inverse_dynamics_batch(model, [&q, &qd, &qdd], out, OnError::Raise).unwrap();
+                g.bench_with_input(BenchmarkId::new(format!("{level}/{name}_1_thread"), n), &n, |b, _| {
+                    b.iter(|| one_thread.install(|| id(&mut out)))
+                });
+                if n > 1_000 {
+                    g.bench_with_input(BenchmarkId::new(format!("{level}/{name}_all_threads"), n), &n, |b, _| {
+                        b.iter(|| id(&mut out))
+                    });
+                }
+            }
+            if n == 1_000 {
+                let mut x = vec![0.0; 3 * n];
+                m.forward_kinematics_batch(&q, &mut x, OnError::Raise).unwrap();
+                g.bench_with_input(BenchmarkId::new(format!("{level}/inverse_kinematics"), n), &n, |b, _| {
+                    b.iter(|| m.inverse_kinematics_batch(&x, &mut out, Assembly::Working, OnError::Raise).unwrap())
+                });
+            }
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, scalar, batched, levels);
 criterion_main!(benches);

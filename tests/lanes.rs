@@ -1,7 +1,9 @@
-//! The batched calls compute four samples at a time (`lanes::F4`); they must give exactly
-//! the scalar calls' results, the scalar call's error for the first bad sample, and in the
-//! masked mode NaN rows with the error code of each bad sample and the others untouched.
+//! The batched calls compute four or eight samples at a time (`lanes::F4`, `lanes::F8`) at
+//! every SIMD level this CPU has; at each level they must give exactly the scalar calls'
+//! results, the scalar call's error for the first bad sample, and in the masked mode NaN
+//! rows with the error code of each bad sample and the others untouched.
 
+use asymbot::simd::Level;
 use asymbot::{BatchError, Error, Mechanism, Model, OnError, Params, RawParams};
 use nalgebra::Vector3;
 use proptest::prelude::*;
@@ -161,45 +163,48 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(200))]
 
     #[test]
-    fn batch_equals_scalar(states in proptest::collection::vec(state(), 0..23), friction in proptest::bool::ANY, massless in proptest::bool::ANY, tol in prop_oneof![Just(1e-6), Just(0.0), Just(0.3)]) {
+    fn batch_equals_scalar(states in proptest::collection::vec(state(), 0..40), friction in proptest::bool::ANY, massless in proptest::bool::ANY, tol in prop_oneof![Just(1e-6), Just(0.0), Just(0.3)]) {
         let mut raw = RawParams::default();
         if friction { raw.fv2 = 0.3; raw.fc1 = 1.0; raw.fc3 = 0.2; raw.v_eps = 0.01; }
         if massless { raw.m1 = 0.0; raw.m2 = 0.0; raw.m4 = 0.0; raw.m5 = 0.0; raw.m6 = 0.0; raw.m3 = 0.0; raw.I_AC = 0.0; }
-        let m = Mechanism::new(Params::new(raw).unwrap()).with_singular_tol(tol).unwrap();
+        let base = Mechanism::new(Params::new(raw).unwrap()).with_singular_tol(tol).unwrap();
         let col = |k: usize| -> Vec<f64> { states.iter().flat_map(|s| [s[3 * k], s[3 * k + 1], s[3 * k + 2]]).collect() };
         let (q, qd, qdd) = (col(0), col(1), col(2));
         let n = states.len();
-        for (name, w, scalar, batched) in calls(&m) {
-            let mut out = vec![0.0; w * n];
-            let raised = batched([&q, &qd, &qdd], &mut out, OnError::Raise);
-            let mut masked = vec![0.0; w * n];
-            let mut codes = vec![99u8; n];
-            let failed = batched([&q, &qd, &qdd], &mut masked, OnError::Mask(&mut codes)).unwrap();
-            let mut first_err = None;
-            let mut count = 0;
-            for (i, s) in states.iter().enumerate() {
-                let v = |k: usize| Vector3::new(s[3 * k], s[3 * k + 1], s[3 * k + 2]);
-                match scalar(&[v(0), v(1), v(2)]) {
-                    Ok(t) => {
-                        if first_err.is_none() {
-                            prop_assert_eq!(&out[w * i..w * (i + 1)], t.as_slice(), "{} sample {}", name, i);
+        for level in Level::ALL.into_iter().filter(|l| l.available()) {
+            let m = base.with_simd_level(level).unwrap();
+            for (name, w, scalar, batched) in calls(&m) {
+                let mut out = vec![0.0; w * n];
+                let raised = batched([&q, &qd, &qdd], &mut out, OnError::Raise);
+                let mut masked = vec![0.0; w * n];
+                let mut codes = vec![99u8; n];
+                let failed = batched([&q, &qd, &qdd], &mut masked, OnError::Mask(&mut codes)).unwrap();
+                let mut first_err = None;
+                let mut count = 0;
+                for (i, s) in states.iter().enumerate() {
+                    let v = |k: usize| Vector3::new(s[3 * k], s[3 * k + 1], s[3 * k + 2]);
+                    match scalar(&[v(0), v(1), v(2)]) {
+                        Ok(t) => {
+                            if first_err.is_none() {
+                                prop_assert_eq!(&out[w * i..w * (i + 1)], t.as_slice(), "{} at {} sample {}", name, level, i);
+                            }
+                            prop_assert_eq!(&masked[w * i..w * (i + 1)], t.as_slice(), "{} at {} masked sample {}", name, level, i);
+                            prop_assert_eq!(codes[i], 0);
                         }
-                        prop_assert_eq!(&masked[w * i..w * (i + 1)], t.as_slice(), "{} masked sample {}", name, i);
-                        prop_assert_eq!(codes[i], 0);
-                    }
-                    Err(e) => {
-                        if first_err.is_none() { first_err = Some((i, e)); }
-                        prop_assert!(masked[w * i..w * (i + 1)].iter().all(|v| v.is_nan()), "{} masked sample {} not NaN", name, i);
-                        prop_assert_eq!(codes[i], e.code() as u8, "{} code of sample {}", name, i);
-                        count += 1;
+                        Err(e) => {
+                            if first_err.is_none() { first_err = Some((i, e)); }
+                            prop_assert!(masked[w * i..w * (i + 1)].iter().all(|v| v.is_nan()), "{} masked sample {} not NaN", name, i);
+                            prop_assert_eq!(codes[i], e.code() as u8, "{} code of sample {}", name, i);
+                            count += 1;
+                        }
                     }
                 }
-            }
-            prop_assert_eq!(failed, count);
-            match (raised, first_err) {
-                (Ok(0), None) => {}
-                (Err(b), Some((i, e))) => { prop_assert_eq!(b.index, i); prop_assert_eq!(format!("{:?}", b.error), format!("{:?}", e)); }
-                (b, e) => prop_assert!(false, "{}: batch {:?} but scalar {:?}", name, b, e),
+                prop_assert_eq!(failed, count);
+                match (raised, first_err) {
+                    (Ok(0), None) => {}
+                    (Err(b), Some((i, e))) => { prop_assert_eq!(b.index, i); prop_assert_eq!(format!("{:?}", b.error), format!("{:?}", e)); }
+                    (b, e) => prop_assert!(false, "{} at {}: batch {:?} but scalar {:?}", name, level, b, e),
+                }
             }
         }
     }
@@ -222,4 +227,39 @@ fn parallel_masked_batch() {
     // the message names the sample and its q
     assert_eq!(err.input, Some(asymbot::Input { name: "q", value: [0.29, 0.8, 0.8 + 3e-5] }));
     assert!(err.to_string().starts_with("sample 3: q = (0.29, 0.8, 0.80003): outside the workspace"), "{err}");
+}
+
+/// A large batch, split over threads in chunks of whole groups, gives the same bits at
+/// every level, for every model.
+#[test]
+fn parallel_batch_at_every_level() {
+    let n = 10_003;
+    let [q, qd, qdd] = asymbot::paper::SIMULATION_2.rows((0..n).map(|i| i as f64 / n as f64));
+    let scalar = Mechanism::new(Params::paper()).with_simd_level(Level::Scalar).unwrap();
+    for model in Model::ALL {
+        let mut expected = vec![0.0; 3 * n];
+        scalar.inverse_dynamics_batch(model, [&q, &qd, &qdd], &mut expected, OnError::Raise).unwrap();
+        for level in Level::ALL.into_iter().filter(|l| l.available()) {
+            let m = scalar.with_simd_level(level).unwrap();
+            assert_eq!(m.simd_level(), level);
+            let mut tau = vec![0.0; 3 * n];
+            m.inverse_dynamics_batch(model, [&q, &qd, &qdd], &mut tau, OnError::Raise).unwrap();
+            assert!(tau.iter().zip(&expected).all(|(a, b)| a.to_bits() == b.to_bits()), "{model:?} at {level}");
+        }
+    }
+}
+
+/// The level names parse back, and a level the CPU lacks is refused by name.
+#[test]
+fn levels() {
+    for level in Level::ALL {
+        assert_eq!(level.name().parse::<Level>(), Ok(level));
+        let m = Mechanism::new(Params::paper()).with_simd_level(level);
+        match m {
+            Ok(m) => assert!(level.available() && m.simd_level() == level),
+            Err(e) => assert!(!level.available() && e.to_string() == format!("this CPU lacks the SIMD level {level}")),
+        }
+    }
+    assert!("avx3".parse::<Level>().is_err());
+    assert!(asymbot::simd::best().available() && asymbot::simd::level().available());
 }

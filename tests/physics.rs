@@ -312,7 +312,7 @@ proptest! {
                 let Ok(qb) = m.inverse_kinematics_on(&x, b, Assembly::Working) else { continue };
                 prop_assert!((m.forward_kinematics(&qb).unwrap() - x).norm() < 1e-9, "FK(IK(x)) on {b:?}");
                 let s = m.branches(&qb).unwrap();
-                prop_assert!(Branch::from_signs(s[0], s[1]).map_or(true, |got| got == b), "{b:?}: {s:?}");
+                prop_assert!(Branch::from_signs(s[0], s[1]).is_none_or(|got| got == b), "{b:?}: {s:?}");
             }
         }
     }

@@ -1,5 +1,6 @@
 """The compiled core of asymbot (Rust): ``Mechanism`` with scalar and batched calls, the
-``ComputedTorque`` controller, the exceptions, and the constants of the core. It stands on
+``ComputedTorque`` controller, the exceptions, the constants of the core, and the SIMD
+level of the batched calls (``simd_level()``, ``simd_levels()``). It stands on
 its own: nothing here imports the ``asymbot`` package."""
 
 from ._core import (
@@ -16,6 +17,8 @@ from ._core import (
     WorkspaceError,
     __version__,
     complete_params,
+    simd_level,
+    simd_levels,
 )
 
 __all__ = [
@@ -32,4 +35,6 @@ __all__ = [
     "WorkspaceError",
     "__version__",
     "complete_params",
+    "simd_level",
+    "simd_levels",
 ]

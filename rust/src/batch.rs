@@ -1,9 +1,10 @@
 //! Batched calls over N samples stored row-major in flat slices (N×3 → 3N values), as numpy
 //! lays out (N, 3) arrays. With the `parallel` feature, large batches are split over all
-//! cores. Samples are computed four at a time through the lane-generic kernels of
-//! [`crate::mechanism`]; a group with a sample the four-lane path cannot vouch for goes
-//! through the scalar path sample by sample, which computes it or names its error, so the
-//! batched results equal the scalar calls' exactly.
+//! cores. Samples are computed four or eight at a time through the lane-generic kernels of
+//! [`crate::mechanism`], compiled for the SIMD level chosen at run time ([`crate::simd`]);
+//! a group with a sample the lanes cannot vouch for goes through the scalar path sample by
+//! sample, which computes it or names its error, so the batched results equal the scalar
+//! calls' exactly, at every level.
 //!
 //! What happens at a failing sample is the caller's choice ([`OnError`]): stop with the
 //! index of the first bad sample, or mask it (NaN outputs and an [`ErrorCode`] per sample)
@@ -18,12 +19,15 @@ use nalgebra::Vector3;
 use crate::dynamics::Model;
 use crate::error::{BatchError, Error, ErrorCode, Input};
 use crate::kinematics::{Assembly, Branch, Configuration};
-use crate::lanes::{Lanes, F4};
+use crate::lanes::{Lanes, F4, F8};
 use crate::mechanism::{
     BiasForces, Branches, DynamicsTerms, ForwardDynamics, GravityForces, InverseDynamics, Jacobians,
     JointAccelerations, JointRates, Kernel, Margins, MassMatrix, Mechanism, Motion, Position, RegressorKernel,
     TaskJacobian,
 };
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+use crate::simd::{Avx2, Avx512};
+use crate::simd::{Baseline, Isa, Level};
 
 /// Below this many samples a batch runs on the calling thread only.
 pub const PARALLEL_THRESHOLD: usize = 4096;
@@ -57,15 +61,23 @@ pub fn map_rows<const NI: usize, const W: usize, F>(
 where
     F: Fn([Vector3<f64>; NI]) -> Result<[f64; W], Error> + Sync,
 {
-    drive::<NI, W, 1, 1, _, _>(inputs, [out], &[W], None, OnError::Raise, |_| None, |i| f(inputs.map(|a| row(a, i))))
-        .map(|_| ())
+    drive::<NI, W, 1, 1, Baseline, _, _>(
+        inputs,
+        [out],
+        &[W],
+        None,
+        OnError::Raise,
+        |_| None,
+        |i| f(inputs.map(|a| row(a, i))),
+    )
+    .map(|_| ())
 }
 
 /// The batch driver: rows `i` of the inputs go in groups of `L` through `group(i)` (which may
 /// decline with `None`) and otherwise one by one through `one(i)`. Each row of `W` values
 /// is the concatenation of the `K` outputs, of `widths` values each. A [`BatchError`] names
 /// the failing sample's first input as `name`.
-fn drive<const NI: usize, const W: usize, const K: usize, const L: usize, G, R>(
+fn drive<const NI: usize, const W: usize, const K: usize, const L: usize, I: Isa, G, R>(
     inputs: [&[f64]; NI],
     outs: [&mut [f64]; K],
     widths: &[usize],
@@ -97,44 +109,47 @@ where
         }
     };
     // one chunk of consecutive rows, from row `start` on
+    // compiled for the instruction set I (the group evaluation inlined into it)
     let run = |start: usize, mut outs: [&mut [f64]; K], mut codes: Option<&mut [u8]>| -> Result<usize, BatchError> {
-        let rows = outs[0].len() / widths[0];
-        let (mut r, mut failed) = (0, 0);
-        while r < rows {
-            let whole = L > 1 && r + L <= rows;
-            if whole {
-                if let Some(res) = group(start + r) {
-                    for (j, v) in res.iter().enumerate() {
-                        put(&mut outs, r + j, v);
-                    }
-                    if let Some(c) = codes.as_deref_mut() {
-                        c[r..r + L].fill(ErrorCode::Ok as u8);
-                    }
-                    r += L;
-                    continue;
-                }
-            }
-            let end = if whole { r + L } else { r + 1 };
-            for r in r..end {
-                let (res, code) = match one(start + r) {
-                    Ok(res) => (res, ErrorCode::Ok),
-                    Err(error) => match codes {
-                        None => {
-                            let input = name.zip(inputs.first()).map(|(n, a)| Input::new(n, &row(a, start + r)));
-                            return Err(BatchError { index: start + r, input, error });
+        I::run(|| {
+            let rows = outs[0].len() / widths[0];
+            let (mut r, mut failed) = (0, 0);
+            while r < rows {
+                let whole = L > 1 && r + L <= rows;
+                if whole {
+                    if let Some(res) = group(start + r) {
+                        for (j, v) in res.iter().enumerate() {
+                            put(&mut outs, r + j, v);
                         }
-                        Some(_) => ([f64::NAN; W], error.code()),
-                    },
-                };
-                put(&mut outs, r, &res);
-                if let Some(c) = codes.as_deref_mut() {
-                    c[r] = code as u8;
-                    failed += usize::from(code != ErrorCode::Ok);
+                        if let Some(c) = codes.as_deref_mut() {
+                            c[r..r + L].fill(ErrorCode::Ok as u8);
+                        }
+                        r += L;
+                        continue;
+                    }
                 }
+                let end = if whole { r + L } else { r + 1 };
+                for r in r..end {
+                    let (res, code) = match one(start + r) {
+                        Ok(res) => (res, ErrorCode::Ok),
+                        Err(error) => match codes {
+                            None => {
+                                let input = name.zip(inputs.first()).map(|(n, a)| Input::new(n, &row(a, start + r)));
+                                return Err(BatchError { index: start + r, input, error });
+                            }
+                            Some(_) => ([f64::NAN; W], error.code()),
+                        },
+                    };
+                    put(&mut outs, r, &res);
+                    if let Some(c) = codes.as_deref_mut() {
+                        c[r] = code as u8;
+                        failed += usize::from(code != ErrorCode::Ok);
+                    }
+                }
+                r = end;
             }
-            r = end;
-        }
-        Ok(failed)
+            Ok(failed)
+        })
     };
     #[cfg(feature = "parallel")]
     if n >= PARALLEL_THRESHOLD && rayon::current_num_threads() > 1 {
@@ -170,9 +185,10 @@ where
 }
 
 impl Mechanism {
-    /// Runs `kernel` over a batch into the `K` outputs of its [`Kernel::WIDTHS`]: four
-    /// samples at a time in [`F4`] lanes, the scalar [`Mechanism::run`] for any group the
-    /// lanes cannot vouch for.
+    /// Runs `kernel` over a batch into the `K` outputs of its [`Kernel::WIDTHS`], at the
+    /// SIMD level of [`Mechanism::simd_level`]: [`F4`] or [`F8`] lanes compiled for its
+    /// instruction set, the scalar [`Mechanism::run`] for any group the lanes cannot vouch
+    /// for (and for every sample at [`Level::Scalar`]).
     fn batch<Kn, const NI: usize, const W: usize, const K: usize>(
         &self,
         kernel: &Kn,
@@ -183,15 +199,30 @@ impl Mechanism {
     where
         Kn: Kernel<NI, W>,
     {
-        drive::<NI, W, K, 4, _, _>(
-            inputs,
-            outs,
-            Kn::WIDTHS,
-            Some(Kn::INPUTS[0]),
-            on_error,
-            |i| self.lanes::<F4, Kn, NI, W, 4>(kernel, inputs.map(|a| &a[3 * i..3 * (i + 4)])),
-            |i| self.run(kernel, inputs.map(|a| row(a, i))),
-        )
+        let (widths, name) = (Kn::WIDTHS, Some(Kn::INPUTS[0]));
+        let one = |i| self.run(kernel, inputs.map(|a| row(a, i)));
+        macro_rules! lanes {
+            ($s:ty, $l:literal, $isa:ty) => {
+                drive::<NI, W, K, $l, $isa, _, _>(
+                    inputs,
+                    outs,
+                    widths,
+                    name,
+                    on_error,
+                    |i| self.lanes::<$s, Kn, NI, W, $l>(kernel, inputs.map(|a| &a[3 * i..3 * (i + $l)])),
+                    one,
+                )
+            };
+        }
+        match self.simd_level() {
+            Level::Scalar => drive::<NI, W, K, 1, Baseline, _, _>(inputs, outs, widths, name, on_error, |_| None, one),
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            Level::Avx2 => lanes!(F4, 4, Avx2),
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            Level::Avx512 => lanes!(F8, 8, Avx512),
+            // Sse2, and elsewhere than on x86 the levels that never are available
+            _ => lanes!(F4, 4, Baseline),
+        }
     }
 
     /// `kernel` on the `L` samples of `block` (3L values per input) at once, or `None` if any
@@ -207,10 +238,19 @@ impl Mechanism {
         S: Lanes<L>,
         Kn: Kernel<NI, W>,
     {
-        if !block.iter().all(|b| b.iter().all(|v| v.is_finite())) {
+        let mut finite = true;
+        for b in block {
+            for v in b {
+                finite &= v.is_finite();
+            }
+        }
+        if !finite {
             return None;
         }
-        let args = block.map(|b| Vector3::from_fn(|k, _| S::load(b, 3, k)));
+        let mut args = [Vector3::zeros(); NI];
+        for (a, b) in args.iter_mut().zip(block) {
+            *a = Vector3::new(S::load(b, 3, 0), S::load(b, 3, 1), S::load(b, 3, 2));
+        }
         let (c, fk) = Configuration::<S>::compute(self.params(), &args[0]);
         if !c.lanes_pass(self.params(), &fk, Kn::LEVEL, self.singular_tol()) {
             return None;
@@ -267,7 +307,7 @@ impl Mechanism {
     ) -> Result<usize, BatchError> {
         assert!(branch.len() == 1 || 3 * branch.len() == x.len(), "one branch, or one per sample");
         let at = |i: usize| branch[if branch.len() == 1 { 0 } else { i }];
-        drive::<1, 3, 1, 1, _, _>(
+        drive::<1, 3, 1, 1, Baseline, _, _>(
             [x],
             [q],
             &[3],
@@ -290,7 +330,7 @@ impl Mechanism {
         signs: &mut [f64],
         on_error: OnError<'_>,
     ) -> Result<usize, BatchError> {
-        drive::<2, 3, 1, 1, _, _>(
+        drive::<2, 3, 1, 1, Baseline, _, _>(
             [q, x],
             [signs],
             &[3],
@@ -309,7 +349,7 @@ impl Mechanism {
         margins: &mut [f64],
         on_error: OnError<'_>,
     ) -> Result<usize, BatchError> {
-        drive::<2, 4, 1, 1, _, _>(
+        drive::<2, 4, 1, 1, Baseline, _, _>(
             [q, x],
             [margins],
             &[4],

@@ -1,7 +1,10 @@
 //! Scalar types the kinematics and dynamics are generic over: `f64` for one sample, and
-//! [`F4`], four samples side by side, so that a batch computes four independent samples per
-//! step with the very same code (the compiler vectorises F4's lane-wise operations, and the
-//! four independent chains of divisions and square roots overlap).
+//! [`F4`] and [`F8`], four or eight samples side by side, so that a batch computes several
+//! independent samples per step with the very same code (the compiler vectorises their
+//! lane-wise array operations for the instruction set the batch runs at, see
+//! [`crate::simd`], and the independent chains of divisions and square roots overlap).
+//! sin and cos are the polynomial of [`crate::trig`] on every lane type, one sample or
+//! eight, so that all of them give the same bits.
 //!
 //! Every algorithm is written once over [`Lane`]; this module is the seam where wider SIMD
 //! lanes or dual numbers plug in.
@@ -10,6 +13,8 @@ use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAss
 
 use nalgebra::{ClosedAddAssign, ClosedDivAssign, ClosedMulAssign, ClosedSubAssign, Scalar};
 use num_traits::{Float, Zero};
+
+use crate::trig;
 
 /// What the kinematics and dynamics need of their scalar type.
 pub trait Lane:
@@ -61,7 +66,8 @@ impl Lane for f64 {
     }
     #[inline(always)]
     fn sin_cos(self) -> (Self, Self) {
-        Float::sin_cos(self)
+        let ([s], [c]) = trig::sin_cos([self]);
+        (s, c)
     }
     #[inline(always)]
     fn tanh(self) -> Self {
@@ -84,89 +90,118 @@ impl Lanes<1> for f64 {
     }
 }
 
-/// Four f64 lanes: four samples computed together.
-#[derive(Clone, Copy, Debug, PartialEq)]
-#[repr(C, align(32))]
-pub struct F4(pub [f64; 4]);
+macro_rules! lane_type {
+    ($(#[$doc:meta])* $name:ident, $l:literal, $align:literal) => {
+        $(#[$doc])*
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        #[repr(C, align($align))]
+        pub struct $name(pub [f64; $l]);
 
-impl F4 {
-    #[inline(always)]
-    fn map(self, f: impl Fn(f64) -> f64) -> Self {
-        F4([f(self.0[0]), f(self.0[1]), f(self.0[2]), f(self.0[3])])
-    }
-    #[inline(always)]
-    fn zip(self, o: Self, f: impl Fn(f64, f64) -> f64) -> Self {
-        F4([f(self.0[0], o.0[0]), f(self.0[1], o.0[1]), f(self.0[2], o.0[2]), f(self.0[3], o.0[3])])
-    }
+        // plain loops, not `array::map`/`from_fn`, so that nothing escapes inlining into the
+        // batch driver's target-feature functions
+        impl $name {
+            #[inline(always)]
+            fn map(self, f: impl Fn(f64) -> f64) -> Self {
+                let mut out = self.0;
+                for v in &mut out {
+                    *v = f(*v);
+                }
+                $name(out)
+            }
+            #[inline(always)]
+            fn zip(self, o: Self, f: impl Fn(f64, f64) -> f64) -> Self {
+                let mut out = self.0;
+                for (v, b) in out.iter_mut().zip(o.0) {
+                    *v = f(*v, b);
+                }
+                $name(out)
+            }
+        }
+
+        lanewise!($name: Add add AddAssign add_assign +, Sub sub SubAssign sub_assign -,
+            Mul mul MulAssign mul_assign *, Div div DivAssign div_assign /);
+
+        impl Neg for $name {
+            type Output = $name;
+            #[inline(always)]
+            fn neg(self) -> $name {
+                self.map(|a| -a)
+            }
+        }
+
+        impl Zero for $name {
+            fn zero() -> Self {
+                $name([0.0; $l])
+            }
+            fn is_zero(&self) -> bool {
+                self.0 == [0.0; $l]
+            }
+        }
+
+        impl Lane for $name {
+            #[inline(always)]
+            fn splat(v: f64) -> Self {
+                $name([v; $l])
+            }
+            #[inline(always)]
+            fn sqrt(self) -> Self {
+                self.map(Float::sqrt)
+            }
+            #[inline(always)]
+            fn max0(self) -> Self {
+                self.map(|a| a.max(0.0))
+            }
+            #[inline(always)]
+            fn sin_cos(self) -> (Self, Self) {
+                let (s, c) = trig::sin_cos(self.0);
+                ($name(s), $name(c))
+            }
+            #[inline(always)]
+            fn tanh(self) -> Self {
+                self.map(Float::tanh)
+            }
+            #[inline(always)]
+            fn sign(self) -> Self {
+                self.map(sign0)
+            }
+        }
+
+        impl Lanes<$l> for $name {
+            #[inline(always)]
+            fn load(a: &[f64], stride: usize, offset: usize) -> Self {
+                let mut out = [0.0; $l];
+                for (j, v) in out.iter_mut().enumerate() {
+                    *v = a[j * stride + offset];
+                }
+                $name(out)
+            }
+            #[inline(always)]
+            fn to_array(self) -> [f64; $l] {
+                self.0
+            }
+        }
+    };
 }
 
 macro_rules! lanewise {
-    ($($tr:ident $f:ident $atr:ident $af:ident $op:tt),*) => {$(
-        impl $tr for F4 {
-            type Output = F4;
+    ($name:ident: $($tr:ident $f:ident $atr:ident $af:ident $op:tt),*) => {$(
+        impl $tr for $name {
+            type Output = $name;
             #[inline(always)]
-            fn $f(self, o: F4) -> F4 { self.zip(o, |a, b| a $op b) }
+            fn $f(self, o: $name) -> $name { self.zip(o, |a, b| a $op b) }
         }
-        impl $atr for F4 {
+        impl $atr for $name {
             #[inline(always)]
-            fn $af(&mut self, o: F4) { *self = self.zip(o, |a, b| a $op b) }
+            fn $af(&mut self, o: $name) { *self = self.zip(o, |a, b| a $op b) }
         }
     )*};
 }
-lanewise!(Add add AddAssign add_assign +, Sub sub SubAssign sub_assign -, Mul mul MulAssign mul_assign *, Div div DivAssign div_assign /);
 
-impl Neg for F4 {
-    type Output = F4;
-    #[inline(always)]
-    fn neg(self) -> F4 {
-        self.map(|a| -a)
-    }
-}
-
-impl Zero for F4 {
-    fn zero() -> Self {
-        F4([0.0; 4])
-    }
-    fn is_zero(&self) -> bool {
-        self.0 == [0.0; 4]
-    }
-}
-
-impl Lane for F4 {
-    #[inline(always)]
-    fn splat(v: f64) -> Self {
-        F4([v; 4])
-    }
-    #[inline(always)]
-    fn sqrt(self) -> Self {
-        self.map(Float::sqrt)
-    }
-    #[inline(always)]
-    fn max0(self) -> Self {
-        self.map(|a| a.max(0.0))
-    }
-    #[inline(always)]
-    fn sin_cos(self) -> (Self, Self) {
-        let t = self.0.map(Float::sin_cos);
-        (F4(t.map(|v| v.0)), F4(t.map(|v| v.1)))
-    }
-    #[inline(always)]
-    fn tanh(self) -> Self {
-        self.map(Float::tanh)
-    }
-    #[inline(always)]
-    fn sign(self) -> Self {
-        self.map(sign0)
-    }
-}
-
-impl Lanes<4> for F4 {
-    #[inline(always)]
-    fn load(a: &[f64], stride: usize, offset: usize) -> Self {
-        F4([a[offset], a[stride + offset], a[2 * stride + offset], a[3 * stride + offset]])
-    }
-    #[inline(always)]
-    fn to_array(self) -> [f64; 4] {
-        self.0
-    }
-}
+lane_type!(
+    /// Four f64 lanes: four samples computed together (two SSE2 registers, one AVX2 register).
+    F4, 4, 32
+);
+lane_type!(
+    /// Eight f64 lanes: eight samples computed together (one AVX-512 register).
+    F8, 8, 64
+);

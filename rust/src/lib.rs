@@ -36,6 +36,8 @@ pub mod params;
 pub mod plan;
 #[cfg(feature = "python")]
 mod python;
+pub mod simd;
+pub mod trig;
 
 /// The Rust example of README.md, compiled and run as a doctest.
 #[cfg(doctest)]

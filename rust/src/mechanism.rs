@@ -13,6 +13,7 @@ use crate::error::{finite, Error};
 use crate::kinematics::{self, Assembly, Branch, Configuration, Level, DEFAULT_SINGULAR_TOL};
 use crate::lanes::Lane;
 use crate::params::{Params, P};
+use crate::simd;
 
 /// The regressor Y of [`Mechanism::regressor`]: 3 actuators × [`P`] standard parameters.
 pub type Regressor = SMatrix<f64, 3, P>;
@@ -25,6 +26,8 @@ pub type Regressor = SMatrix<f64, 3, P>;
 pub struct Mechanism {
     coefficients: Coefficients,
     singular_tol: f64,
+    /// the SIMD level of the batched calls, if not [`simd::level`]
+    simd: Option<simd::Level>,
 }
 
 /// (x, ẋ, ẍ) of the end effector.
@@ -86,6 +89,7 @@ impl Kernel<1, 3> for Position {
     const INPUTS: [&'static str; 1] = ["q"];
     const WIDTHS: &'static [usize] = &[3];
     const QUANTITY: &'static str = "x";
+    #[inline(always)]
     fn eval<S: Lane>(&self, _: &Coefficients, c: &Configuration<S>, _: &[Vector3<S>; 1]) -> [S; 3] {
         v3(c.x)
     }
@@ -98,6 +102,7 @@ impl Kernel<3, 9> for Motion {
     const INPUTS: [&'static str; 3] = ["q", "qd", "qdd"];
     const WIDTHS: &'static [usize] = &[3, 3, 3];
     const QUANTITY: &'static str = "xd, xdd";
+    #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 9] {
         let m = c.motion(k.params(), &a[1], &a[2]);
         cat(&[&v3(c.x), &v3(m.xd), &v3(m.xdd)])
@@ -111,6 +116,7 @@ impl Kernel<1, 18> for Jacobians {
     const INPUTS: [&'static str; 1] = ["q"];
     const WIDTHS: &'static [usize] = &[9, 9];
     const QUANTITY: &'static str = "Jx, Jq";
+    #[inline(always)]
     fn eval<S: Lane>(&self, _: &Coefficients, c: &Configuration<S>, _: &[Vector3<S>; 1]) -> [S; 18] {
         let (o, z) = (S::splat(1.0), S::zero());
         let (u, w, jq) = (c.u, c.w, c.jq);
@@ -125,6 +131,7 @@ impl Kernel<1, 4> for Margins {
     const INPUTS: [&'static str; 1] = ["q"];
     const WIDTHS: &'static [usize] = &[4];
     const QUANTITY: &'static str = "margins";
+    #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, _: &[Vector3<S>; 1]) -> [S; 4] {
         c.margins(k.params())
     }
@@ -139,6 +146,7 @@ impl Kernel<1, 3> for Branches {
     const INPUTS: [&'static str; 1] = ["q"];
     const WIDTHS: &'static [usize] = &[3];
     const QUANTITY: &'static str = "branches";
+    #[inline(always)]
     fn eval<S: Lane>(&self, _: &Coefficients, c: &Configuration<S>, _: &[Vector3<S>; 1]) -> [S; 3] {
         [c.jq[1].sign(), c.jq[2].sign(), c.det_jx.sign()]
     }
@@ -151,6 +159,7 @@ impl Kernel<1, 9> for TaskJacobian {
     const INPUTS: [&'static str; 1] = ["q"];
     const WIDTHS: &'static [usize] = &[9];
     const QUANTITY: &'static str = "J";
+    #[inline(always)]
     fn eval<S: Lane>(&self, _: &Coefficients, c: &Configuration<S>, _: &[Vector3<S>; 1]) -> [S; 9] {
         let z = S::zero();
         let col = |j: usize| c.jx_solve(&Vector3::from_fn(|i, _| if i == j { c.jq[j] } else { z }));
@@ -165,6 +174,7 @@ impl Kernel<2, 3> for JointRates {
     const INPUTS: [&'static str; 2] = ["q", "xd"];
     const WIDTHS: &'static [usize] = &[3];
     const QUANTITY: &'static str = "qd";
+    #[inline(always)]
     fn eval<S: Lane>(&self, _: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 2]) -> [S; 3] {
         let xd = &a[1];
         [xd[0], c.u.dot(xd) / c.jq[1], c.w.dot(xd) / c.jq[2]]
@@ -179,6 +189,7 @@ impl Kernel<3, 3> for JointAccelerations {
     const INPUTS: [&'static str; 3] = ["q", "qd", "xdd"];
     const WIDTHS: &'static [usize] = &[3];
     const QUANTITY: &'static str = "qdd";
+    #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 3] {
         let (qd, xdd) = (&a[1], &a[2]);
         let (z, a1) = (S::zero(), S::splat(k.params().a1()));
@@ -215,6 +226,7 @@ impl Kernel<1, 9> for MassMatrix {
     const INPUTS: [&'static str; 1] = ["q"];
     const WIDTHS: &'static [usize] = &[9];
     const QUANTITY: &'static str = "M";
+    #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, _: &[Vector3<S>; 1]) -> [S; 9] {
         m9(dynamics::mass_matrix(k, self.0, c))
     }
@@ -227,6 +239,7 @@ impl Kernel<2, 3> for BiasForces {
     const INPUTS: [&'static str; 2] = ["q", "qd"];
     const WIDTHS: &'static [usize] = &[3];
     const QUANTITY: &'static str = "h";
+    #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 2]) -> [S; 3] {
         v3(dynamics::bias_forces(k, self.0, c, &a[1]))
     }
@@ -239,6 +252,7 @@ impl Kernel<2, 12> for DynamicsTerms {
     const INPUTS: [&'static str; 2] = ["q", "qd"];
     const WIDTHS: &'static [usize] = &[9, 3];
     const QUANTITY: &'static str = "M, h";
+    #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 2]) -> [S; 12] {
         cat(&[&m9(dynamics::mass_matrix(k, self.0, c)), &v3(dynamics::bias_forces(k, self.0, c, &a[1]))])
     }
@@ -251,6 +265,7 @@ impl Kernel<1, 3> for GravityForces {
     const INPUTS: [&'static str; 1] = ["q"];
     const WIDTHS: &'static [usize] = &[3];
     const QUANTITY: &'static str = "G";
+    #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, _: &[Vector3<S>; 1]) -> [S; 3] {
         let z = Vector3::zeros();
         v3(dynamics::inverse_dynamics(k, self.0, c, &z, &z))
@@ -277,6 +292,7 @@ impl Kernel<3, 3> for ForwardDynamics {
     const INPUTS: [&'static str; 3] = ["q", "qd", "tau"];
     const WIDTHS: &'static [usize] = &[3];
     const QUANTITY: &'static str = "qdd";
+    #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 3] {
         v3(dynamics::forward_dynamics(k, self.0, c, &a[1], &a[2]))
     }
@@ -295,7 +311,7 @@ impl Mechanism {
     /// A mechanism with the default singularity threshold
     /// ([`DEFAULT_SINGULAR_TOL`] on |det Jx|/a2² and on sin θ_H of the parallelogram).
     pub fn new(params: Params) -> Self {
-        Mechanism { coefficients: Coefficients::new(params), singular_tol: DEFAULT_SINGULAR_TOL }
+        Mechanism { coefficients: Coefficients::new(params), singular_tol: DEFAULT_SINGULAR_TOL, simd: None }
     }
 
     /// The same mechanism with another singularity threshold (finite, ≥ 0).
@@ -304,6 +320,21 @@ impl Mechanism {
             return Err(Error::InvalidParameter { name: "singular_tol", value: tol, requirement: "finite and >= 0" });
         }
         Ok(Mechanism { singular_tol: tol, ..self })
+    }
+
+    /// The same mechanism with its batched calls at SIMD level `level` (see [`crate::simd`]),
+    /// if the CPU has it: how the tests compare the levels within one process.
+    pub fn with_simd_level(self, level: simd::Level) -> Result<Self, simd::Unavailable> {
+        if !level.available() {
+            return Err(simd::Unavailable(level));
+        }
+        Ok(Mechanism { simd: Some(level), ..self })
+    }
+
+    /// The SIMD level of the batched calls: the one given to [`Mechanism::with_simd_level`],
+    /// else [`simd::level`] (`ASYMBOT_SIMD` or the best the CPU has).
+    pub fn simd_level(&self) -> simd::Level {
+        self.simd.unwrap_or_else(simd::level)
     }
 
     /// The parameters.

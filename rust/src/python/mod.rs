@@ -14,6 +14,7 @@ mod params;
 mod pickle;
 mod plan;
 mod regressor;
+mod simd;
 mod task_space;
 
 use pyo3::create_exception;
@@ -57,6 +58,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<mechanism::PyMechanism>()?;
     m.add_class::<control::PyComputedTorque>()?;
     m.add_function(wrap_pyfunction!(params::complete_params, m)?)?;
+    m.add_function(wrap_pyfunction!(simd::simd_level, m)?)?;
+    m.add_function(wrap_pyfunction!(simd::simd_levels, m)?)?;
     for (name, class) in [
         ("AsymbotError", py.get_type::<AsymbotError>()),
         ("ParameterError", py.get_type::<ParameterError>()),

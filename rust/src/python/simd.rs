@@ -1,0 +1,18 @@
+//! The SIMD level of the batched calls (`crate::simd`), for tests and benchmarks.
+
+use pyo3::prelude::*;
+
+use crate::simd::{self, Level};
+
+/// The SIMD level the batched calls use: "scalar", "sse2", "avx2" or "avx512" (the best the
+/// CPU has, or the one ASYMBOT_SIMD forces).
+#[pyfunction]
+pub fn simd_level() -> &'static str {
+    simd::level().name()
+}
+
+/// The SIMD levels this CPU has, the narrowest first (the values ASYMBOT_SIMD accepts here).
+#[pyfunction]
+pub fn simd_levels() -> Vec<&'static str> {
+    Level::ALL.into_iter().filter(|l| l.available()).map(Level::name).collect()
+}

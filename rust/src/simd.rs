@@ -1,0 +1,221 @@
+//! The SIMD level of the batched calls, chosen at run time: the wheel is a portable x86-64
+//! build, and the batch driver instantiates the lane-generic kernels once per level inside a
+//! function compiled with that level's target features (the kernels are `#[inline(always)]`
+//! or generic below it, so that they are compiled with those features too).
+//!
+//! | level    | lanes | instruction set                                  |
+//! |----------|-------|--------------------------------------------------|
+//! | `scalar` | 1     | one sample at a time through the checked f64 path |
+//! | `sse2`   | 4     | [`F4`](crate::lanes::F4) at the compile target's baseline (SSE2 on x86-64; the same portable lanes, e.g. NEON on aarch64, elsewhere) |
+//! | `avx2`   | 4     | F4 in one AVX2 register, with FMA available to the compiler |
+//! | `avx512` | 8     | [`F8`](crate::lanes::F8) in one AVX-512 register (AVX-512F, DQ, VL) |
+//!
+//! The default is the best level the CPU has; the environment variable `ASYMBOT_SIMD`
+//! (`scalar`, `sse2`, `avx2` or `avx512`, read once) forces one. An unknown value, or a level
+//! the CPU lacks, is reported on stderr and the best level is used instead. Every level
+//! gives the same bits: the kernels are IEEE operations lane by lane (Rust does not contract
+//! `a * b + c` into a fused multiply-add) and sin/cos is the one polynomial of
+//! [`crate::trig`] at every width. Without the `std` feature there is no detection: the
+//! batched calls run at `sse2`, the compile target's baseline.
+
+use core::fmt;
+use core::str::FromStr;
+
+/// A SIMD level of the batched calls (see the [module documentation](self)).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Level {
+    /// one sample at a time, the scalar path
+    Scalar,
+    /// four lanes at the compile target's baseline (SSE2 on x86-64)
+    Sse2,
+    /// four lanes in AVX2 registers, FMA available
+    Avx2,
+    /// eight lanes in AVX-512 registers
+    Avx512,
+}
+
+impl Level {
+    /// Every level, the narrowest first.
+    pub const ALL: [Level; 4] = [Level::Scalar, Level::Sse2, Level::Avx2, Level::Avx512];
+
+    /// The name `ASYMBOT_SIMD` and `asymbot_rs.simd_level()` use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Level::Scalar => "scalar",
+            Level::Sse2 => "sse2",
+            Level::Avx2 => "avx2",
+            Level::Avx512 => "avx512",
+        }
+    }
+
+    /// How many samples the level computes at once.
+    pub fn lanes(self) -> usize {
+        match self {
+            Level::Scalar => 1,
+            Level::Sse2 | Level::Avx2 => 4,
+            Level::Avx512 => 8,
+        }
+    }
+
+    /// Whether this CPU has the level (always for `scalar` and `sse2`; `avx2` needs AVX2 and
+    /// FMA, `avx512` AVX-512F, DQ and VL, detected at run time with the `std` feature).
+    pub fn available(self) -> bool {
+        match self {
+            Level::Scalar | Level::Sse2 => true,
+            Level::Avx2 => detect::avx2(),
+            Level::Avx512 => detect::avx512(),
+        }
+    }
+}
+
+impl fmt::Display for Level {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A level name that is none of `scalar`, `sse2`, `avx2`, `avx512`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct UnknownLevel;
+
+impl fmt::Display for UnknownLevel {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("unknown SIMD level (expected scalar, sse2, avx2 or avx512)")
+    }
+}
+
+impl FromStr for Level {
+    type Err = UnknownLevel;
+    fn from_str(s: &str) -> Result<Self, UnknownLevel> {
+        Level::ALL.into_iter().find(|l| l.name() == s).ok_or(UnknownLevel)
+    }
+}
+
+/// A level this CPU lacks, asked of [`crate::Mechanism::with_simd_level`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Unavailable(pub Level);
+
+impl fmt::Display for Unavailable {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "this CPU lacks the SIMD level {}", self.0)
+    }
+}
+
+#[cfg(feature = "std")]
+impl std::error::Error for UnknownLevel {}
+#[cfg(feature = "std")]
+impl std::error::Error for Unavailable {}
+
+/// The best level this CPU has.
+pub fn best() -> Level {
+    Level::ALL.into_iter().rev().find(|l| l.available()).unwrap_or(Level::Sse2)
+}
+
+/// The level the batched calls use unless a [`crate::Mechanism`] was given another:
+/// `ASYMBOT_SIMD` if set to a level the CPU has, else the best one (read once).
+#[cfg(feature = "std")]
+pub fn level() -> Level {
+    static LEVEL: std::sync::OnceLock<Level> = std::sync::OnceLock::new();
+    *LEVEL.get_or_init(|| match std::env::var("ASYMBOT_SIMD") {
+        Err(_) => best(),
+        Ok(name) => match name.parse::<Level>() {
+            Ok(l) if l.available() => l,
+            Ok(l) => {
+                eprintln!("asymbot: ASYMBOT_SIMD={name}: this CPU lacks {l}; using {}", best());
+                best()
+            }
+            Err(e) => {
+                eprintln!("asymbot: ASYMBOT_SIMD={name}: {e}; using {}", best());
+                best()
+            }
+        },
+    })
+}
+
+/// The level the batched calls use: without `std`, the compile target's baseline.
+#[cfg(not(feature = "std"))]
+pub fn level() -> Level {
+    Level::Sse2
+}
+
+#[cfg(all(feature = "std", any(target_arch = "x86", target_arch = "x86_64")))]
+mod detect {
+    pub fn avx2() -> bool {
+        std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
+    }
+    pub fn avx512() -> bool {
+        std::is_x86_feature_detected!("avx512f")
+            && std::is_x86_feature_detected!("avx512dq")
+            && std::is_x86_feature_detected!("avx512vl")
+            && avx2()
+    }
+}
+
+#[cfg(not(all(feature = "std", any(target_arch = "x86", target_arch = "x86_64"))))]
+mod detect {
+    pub fn avx2() -> bool {
+        false
+    }
+    pub fn avx512() -> bool {
+        false
+    }
+}
+
+/// An instruction set the batch driver compiles a chunk loop for: `run(f)` calls `f`
+/// inlined into a function with these target features.
+pub(crate) trait Isa {
+    /// `f()`, compiled for this instruction set.
+    fn run<T>(f: impl FnOnce() -> T) -> T;
+}
+
+/// The compile target's baseline (the `scalar` and `sse2` levels).
+pub(crate) struct Baseline;
+impl Isa for Baseline {
+    #[inline(always)]
+    fn run<T>(f: impl FnOnce() -> T) -> T {
+        f()
+    }
+}
+
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+pub(crate) use x86::{Avx2, Avx512};
+
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+mod x86 {
+    use super::{Isa, Level};
+
+    /// AVX2 and FMA (the `avx2` level).
+    pub(crate) struct Avx2;
+    /// AVX-512F, DQ and VL (the `avx512` level).
+    pub(crate) struct Avx512;
+
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn avx2<T>(f: impl FnOnce() -> T) -> T {
+        f()
+    }
+
+    #[target_feature(enable = "avx2,fma,avx512f,avx512dq,avx512vl")]
+    unsafe fn avx512<T>(f: impl FnOnce() -> T) -> T {
+        f()
+    }
+
+    impl Isa for Avx2 {
+        #[inline(always)]
+        fn run<T>(f: impl FnOnce() -> T) -> T {
+            assert!(Level::Avx2.available(), "the avx2 level on a CPU without AVX2 and FMA");
+            // SAFETY: the CPU has AVX2 and FMA (run-time detection of Level::available, just
+            // checked), all that `avx2` enables.
+            unsafe { avx2(f) }
+        }
+    }
+
+    impl Isa for Avx512 {
+        #[inline(always)]
+        fn run<T>(f: impl FnOnce() -> T) -> T {
+            assert!(Level::Avx512.available(), "the avx512 level on a CPU without AVX-512F/DQ/VL");
+            // SAFETY: the CPU has AVX-512F, DQ, VL, AVX2 and FMA (run-time detection of
+            // Level::available, just checked), all that `avx512` enables.
+            unsafe { avx512(f) }
+        }
+    }
+}
