@@ -20,6 +20,7 @@ import timeit
 import numpy as np
 
 import asymbot
+import asymbot_rs
 from asymbot import reference
 
 
@@ -170,6 +171,10 @@ def main() -> None:
     except ImportError:
         pass
 
+    x_exp = np.random.default_rng(0).uniform(-1.0, 1.0, 100_000)
+    t_exp = median_time(lambda: np.exp(x_exp), 20, rep) / x_exp.size
+    rows.append(("numpy.exp of float64, N = 1e5 (per element)", t_exp))
+
     one = float(in_child(["--child", "batched", "1000000", "lumped", str(rep)], threads=1))
     two = float(in_child(["--child", "batched", "1000000", "lumped", str(rep)], threads=os.cpu_count()))
     rows += [("batched lumped N = 1e6, 1 thread", one), (f"batched lumped N = 1e6, {os.cpu_count()} threads", two)]
@@ -179,7 +184,7 @@ def main() -> None:
     except ImportError:  # scipy: the identify extra
         ident = []
 
-    print(f"machine: {machine()}; asymbot_rs {__import__('asymbot_rs').__version__}")
+    print(f"machine: {machine()}; asymbot_rs {asymbot_rs.__version__}, SIMD level {asymbot_rs.simd_level()}")
     print()
     print("| call | per sample |")
     print("|---|---|")
@@ -193,6 +198,8 @@ def main() -> None:
     print("| ratio | value |")
     print("|---|---|")
     print(f"| scalar call / numpy.add | {t_scalar / t_add:.2f} |")
+    print(f"| batched lumped N = 1e3 (SIMD level {asymbot_rs.simd_level()}) / numpy.exp per element | "
+          f"{batched[(1000, 'lumped')] / t_exp:.1f} |")
     print(f"| distributed / lumped, batched N = 1e6 | {batched[(1_000_000, 'distributed')] / lumped_1e6:.2f} |")
     print(f"| numpy reference / batched core (lumped, N = 1e5 vs 1e6) | {t_ref / lumped_1e6:.1f} |")
     if t_rnea is not None:

@@ -10,10 +10,11 @@ use std::f64::consts::FRAC_PI_4;
 use std::hint::black_box;
 use std::time::Duration;
 
+use asymbot::batch::{map_rows, PARALLEL_THRESHOLD};
 use asymbot::paper::SIMULATION_2;
 use asymbot::simd::Level;
 use asymbot::trig::sin_cos;
-use asymbot::{batch::map_rows, Assembly, Mechanism, Model, OnError, Params};
+use asymbot::{Assembly, Mechanism, Model, OnError, Params};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use nalgebra::Vector3;
 
@@ -136,10 +137,15 @@ fn levels(c: &mut Criterion) {
             for (name, model) in [("lumped", Model::Lumped), ("distributed", Model::Distributed)] {
                 let id =
                     |out: &mut [f64]| m.inverse_dynamics_batch(model, [&q, &qd, &qdd], out, OnError::Raise).unwrap();
+                // below PARALLEL_THRESHOLD the call stays on this thread (no hand-off to a pool)
                 g.bench_with_input(BenchmarkId::new(format!("{level}/{name}_1_thread"), n), &n, |b, _| {
-                    b.iter(|| one_thread.install(|| id(&mut out)))
+                    if n < PARALLEL_THRESHOLD {
+                        b.iter(|| id(&mut out))
+                    } else {
+                        b.iter(|| one_thread.install(|| id(&mut out)))
+                    }
                 });
-                if n > 1_000 {
+                if n >= PARALLEL_THRESHOLD {
                     g.bench_with_input(BenchmarkId::new(format!("{level}/{name}_all_threads"), n), &n, |b, _| {
                         b.iter(|| id(&mut out))
                     });

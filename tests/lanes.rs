@@ -4,7 +4,7 @@
 //! rows with the error code of each bad sample and the others untouched.
 
 use asymbot::simd::Level;
-use asymbot::{BatchError, Error, Mechanism, Model, OnError, Params, RawParams};
+use asymbot::{Assembly, BatchError, Branch, Elbow, Error, Mechanism, Model, OnError, Params, RawParams};
 use nalgebra::Vector3;
 use proptest::prelude::*;
 
@@ -262,4 +262,108 @@ fn levels() {
     }
     assert!("avx3".parse::<Level>().is_err());
     assert!(asymbot::simd::best().available() && asymbot::simd::level().available());
+}
+
+/// A position to invert: the forward kinematics of a joint state (in the workspace, on
+/// either elbow branch), a point its other assembly mode reaches, or anything.
+fn position() -> impl Strategy<Value = ([f64; 3], bool)> {
+    prop_oneof![
+        6 => (-0.1..0.1f64, -1.5..1.5f64, -1.5..1.5f64, proptest::bool::ANY).prop_map(|(a, b, c, other)| ([a, b, c], other)),
+        1 => proptest::array::uniform3(-0.6..0.6f64).prop_map(|x| (x, false)),
+        1 => proptest::array::uniform3(proptest::num::f64::ANY).prop_map(|x| (x, false)),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(100))]
+
+    /// Batched inverse kinematics equals the scalar call at every level: values, first error,
+    /// masks and codes, for one branch or one per sample, in either assembly setting.
+    #[test]
+    fn inverse_kinematics_batch_equals_scalar(
+        samples in proptest::collection::vec((position(), proptest::bool::ANY, proptest::bool::ANY), 0..40),
+        any_mode in proptest::bool::ANY,
+        per_sample in proptest::bool::ANY,
+    ) {
+        let base = Mechanism::new(Params::paper());
+        let elbow = |out: bool| if out { Elbow::Out } else { Elbow::In };
+        let mut x = Vec::new();
+        let mut branches = Vec::new();
+        for ((v, other), left, right) in &samples {
+            let b = Branch { left: elbow(*left), right: elbow(*right) };
+            // joint states become their positions; with `other`, the other assembly mode's
+            let row = match base.forward_kinematics(&Vector3::new(v[0], v[1], v[2])) {
+                Ok(p) if *other => { let q = Vector3::new(v[0], v[1], v[2]); let c = base.configuration(&q); let d = c.map(|c| c.det_jx).unwrap_or(0.0); [p[0], p[1], p[2] - 1e-3 * d.signum()] }
+                Ok(p) => [p[0], p[1], p[2]],
+                Err(_) => *v,
+            };
+            x.extend(row);
+            branches.push(b);
+        }
+        let branch: Vec<Branch> = if per_sample { branches.clone() } else { vec![Branch::default()] };
+        let assembly = if any_mode { Assembly::Any } else { Assembly::Working };
+        let n = samples.len();
+        for level in Level::ALL.into_iter().filter(|l| l.available()) {
+            let m = base.with_simd_level(level).unwrap();
+            let mut q = vec![0.0; 3 * n];
+            let raised = m.inverse_kinematics_on_batch(&x, &branch, &mut q, assembly, OnError::Raise);
+            let mut masked = vec![0.0; 3 * n];
+            let mut codes = vec![99u8; n];
+            let failed = m.inverse_kinematics_on_batch(&x, &branch, &mut masked, assembly, OnError::Mask(&mut codes)).unwrap();
+            let (mut first, mut count) = (None, 0);
+            for i in 0..n {
+                let b = branch[if per_sample { i } else { 0 }];
+                match m.inverse_kinematics_on(&Vector3::new(x[3 * i], x[3 * i + 1], x[3 * i + 2]), b, assembly) {
+                    Ok(v) => {
+                        if first.is_none() { prop_assert_eq!(&q[3 * i..3 * i + 3], v.as_slice(), "{} sample {}", level, i); }
+                        prop_assert_eq!(&masked[3 * i..3 * i + 3], v.as_slice(), "{} masked sample {}", level, i);
+                        prop_assert_eq!(codes[i], 0);
+                    }
+                    Err(e) => {
+                        if first.is_none() { first = Some((i, e)); }
+                        prop_assert!(masked[3 * i..3 * i + 3].iter().all(|v| v.is_nan()));
+                        prop_assert_eq!(codes[i], e.code() as u8);
+                        count += 1;
+                    }
+                }
+            }
+            prop_assert_eq!(failed, count);
+            match (raised, first) {
+                (Ok(0), None) => {}
+                (Err(b), Some((i, e))) => { prop_assert_eq!(b.index, i); prop_assert_eq!(format!("{:?}", b.error), format!("{:?}", e)); }
+                (b, e) => prop_assert!(false, "{}: batch {:?} but scalar {:?}", level, b, e),
+            }
+        }
+    }
+
+    /// The one-atan2 inverse kinematics equals the paper's ±acos(k/r) − atan2(β, α) (wrapped
+    /// to (−π, π], libm's acos and atan2) to 1e-13 (absolute below 1 rad: both are ~1e-14 rad
+    /// from the q that x came from, the conditioning of x ↦ q), away from the stretched or
+    /// folded arm.
+    #[test]
+    fn inverse_kinematics_equals_the_acos_form(q1 in -0.1..0.1f64, q2 in -1.5..1.5f64, q3 in -1.5..1.5f64, left in proptest::bool::ANY, right in proptest::bool::ANY) {
+        let m = Mechanism::new(Params::paper());
+        let p = m.params();
+        let q = Vector3::new(q1, q2, q3);
+        let Ok(x) = m.forward_kinematics(&q) else { return Ok(()) };
+        let elbow = |out: bool| if out { Elbow::Out } else { Elbow::In };
+        let branch = Branch { left: elbow(left), right: elbow(right) };
+        let (a1, a2, dl) = (p.a1(), p.a2(), p.L() - p.l());
+        let paper = |alpha: f64, e: Elbow| -> Option<f64> {
+            let (beta, r) = (x[2], alpha.hypot(x[2]));
+            let k = (a2 * a2 - x[0] * x[0] - alpha * alpha - beta * beta - a1 * a1) / (2.0 * a1);
+            // away from |k/r| = 1, where both forms lose digits to the conditioning (1/√(1 − (k/r)²))
+            if (k / r).abs() > 0.999 { return None; }
+            let acos = (k / r).acos();
+            let v = if e == Elbow::Out { acos } else { -acos } - beta.atan2(alpha);
+            let tau = 2.0 * std::f64::consts::PI;
+            Some(if v > std::f64::consts::PI { v - tau } else if v <= -std::f64::consts::PI { v + tau } else { v })
+        };
+        let (Some(e2), Some(e3)) = (paper(x[1] + dl, branch.left), paper(-x[1] + dl, branch.right)) else { return Ok(()) };
+        if let Ok(got) = m.inverse_kinematics_on(&x, branch, Assembly::Any) {
+            for (g, e) in [(got[1], e2), (got[2], e3)] {
+                prop_assert!((g - e).abs() <= 1e-13 * e.abs().max(1.0), "{} vs {}", g, e);
+            }
+        }
+    }
 }

@@ -32,6 +32,8 @@ __all__ = [
     "WorkspaceError",
     "__version__",
     "complete_params",
+    "simd_level",
+    "simd_levels",
 ]
 
 __version__: str

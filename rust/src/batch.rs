@@ -18,7 +18,7 @@ use nalgebra::Vector3;
 
 use crate::dynamics::Model;
 use crate::error::{BatchError, Error, ErrorCode, Input};
-use crate::kinematics::{Assembly, Branch, Configuration};
+use crate::kinematics::{self, Assembly, Branch, Configuration, Fk};
 use crate::lanes::{Lanes, F4, F8};
 use crate::mechanism::{
     BiasForces, Branches, DynamicsTerms, ForwardDynamics, GravityForces, InverseDynamics, Jacobians,
@@ -184,11 +184,107 @@ where
     run(0, outs, codes)
 }
 
+/// A batched call as the driver sees it: the `L` samples from sample `i` on at once in lanes
+/// `S`, or `None` where the lanes cannot vouch for them; one sample through the scalar path.
+trait Rows<const W: usize>: Sync {
+    /// Samples i..i + L in lanes, or `None`.
+    fn group<S: Lanes<L>, const L: usize>(&self, i: usize) -> Option<[[f64; W]; L]>;
+    /// Sample i through the scalar path, or its error.
+    fn one(&self, i: usize) -> Result<[f64; W], Error>;
+}
+
+/// A [`Kernel`] over the `NI` inputs.
+struct KernelRows<'a, Kn, const NI: usize> {
+    mechanism: &'a Mechanism,
+    kernel: &'a Kn,
+    inputs: [&'a [f64]; NI],
+}
+
+impl<Kn: Kernel<NI, W>, const NI: usize, const W: usize> Rows<W> for KernelRows<'_, Kn, NI> {
+    #[inline(always)]
+    fn group<S: Lanes<L>, const L: usize>(&self, i: usize) -> Option<[[f64; W]; L]> {
+        self.mechanism.lanes::<S, Kn, NI, W, L>(self.kernel, self.inputs.map(|a| &a[3 * i..3 * (i + L)]))
+    }
+    #[inline(always)]
+    fn one(&self, i: usize) -> Result<[f64; W], Error> {
+        self.mechanism.run(self.kernel, self.inputs.map(|a| row(a, i)))
+    }
+}
+
+/// Inverse kinematics of x on the branches `branch` (one, or one per sample).
+struct InverseKinematicsRows<'a> {
+    mechanism: &'a Mechanism,
+    x: &'a [f64],
+    branch: &'a [Branch],
+    assembly: Assembly,
+}
+
+impl InverseKinematicsRows<'_> {
+    #[inline(always)]
+    fn branch(&self, i: usize) -> Branch {
+        self.branch[if self.branch.len() == 1 { 0 } else { i }]
+    }
+}
+
+impl Rows<3> for InverseKinematicsRows<'_> {
+    #[inline(always)]
+    fn group<S: Lanes<L>, const L: usize>(&self, i: usize) -> Option<[[f64; 3]; L]> {
+        let mut branch = [Branch::default(); L];
+        for (j, b) in branch.iter_mut().enumerate() {
+            *b = self.branch(i + j);
+        }
+        self.mechanism.inverse_kinematics_lanes::<S, L>(&self.x[3 * i..3 * (i + L)], &branch, self.assembly)
+    }
+    #[inline(always)]
+    fn one(&self, i: usize) -> Result<[f64; 3], Error> {
+        let q = self.mechanism.inverse_kinematics_on(&row(self.x, i), self.branch(i), self.assembly)?;
+        Ok([q[0], q[1], q[2]])
+    }
+}
+
 impl Mechanism {
-    /// Runs `kernel` over a batch into the `K` outputs of its [`Kernel::WIDTHS`], at the
-    /// SIMD level of [`Mechanism::simd_level`]: [`F4`] or [`F8`] lanes compiled for its
-    /// instruction set, the scalar [`Mechanism::run`] for any group the lanes cannot vouch
-    /// for (and for every sample at [`Level::Scalar`]).
+    /// Runs `rows` over a batch into the `K` outputs of `widths` values a row, at the SIMD
+    /// level of [`Mechanism::simd_level`]: [`F4`] or [`F8`] lanes compiled for its
+    /// instruction set, the scalar path for any group the lanes cannot vouch for (and for
+    /// every sample at [`Level::Scalar`]).
+    fn dispatch<R: Rows<W>, const NI: usize, const W: usize, const K: usize>(
+        &self,
+        rows: &R,
+        inputs: [&[f64]; NI],
+        outs: [&mut [f64]; K],
+        widths: &[usize],
+        name: &'static str,
+        on_error: OnError<'_>,
+    ) -> Result<usize, BatchError> {
+        let one = |i| rows.one(i);
+        macro_rules! at {
+            ($s:ty, $l:literal, $isa:ty) => {
+                drive::<NI, W, K, $l, $isa, _, _>(
+                    inputs,
+                    outs,
+                    widths,
+                    Some(name),
+                    on_error,
+                    |i| rows.group::<$s, $l>(i),
+                    one,
+                )
+            };
+        }
+        match self.simd_level() {
+            Level::Scalar => {
+                drive::<NI, W, K, 1, Baseline, _, _>(inputs, outs, widths, Some(name), on_error, |_| None, one)
+            }
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            Level::Avx2 => at!(F4, 4, Avx2),
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            Level::Avx512 => at!(F8, 8, Avx512),
+            // Sse2, and elsewhere than on x86 the levels that never are available
+            _ => at!(F4, 4, Baseline),
+        }
+    }
+
+    /// Runs `kernel` over a batch into the `K` outputs of its [`Kernel::WIDTHS`] (see
+    /// [`Mechanism::dispatch`]).
     fn batch<Kn, const NI: usize, const W: usize, const K: usize>(
         &self,
         kernel: &Kn,
@@ -199,30 +295,55 @@ impl Mechanism {
     where
         Kn: Kernel<NI, W>,
     {
-        let (widths, name) = (Kn::WIDTHS, Some(Kn::INPUTS[0]));
-        let one = |i| self.run(kernel, inputs.map(|a| row(a, i)));
-        macro_rules! lanes {
-            ($s:ty, $l:literal, $isa:ty) => {
-                drive::<NI, W, K, $l, $isa, _, _>(
-                    inputs,
-                    outs,
-                    widths,
-                    name,
-                    on_error,
-                    |i| self.lanes::<$s, Kn, NI, W, $l>(kernel, inputs.map(|a| &a[3 * i..3 * (i + $l)])),
-                    one,
-                )
-            };
+        let rows = KernelRows { mechanism: self, kernel, inputs };
+        self.dispatch(&rows, inputs, outs, Kn::WIDTHS, Kn::INPUTS[0], on_error)
+    }
+
+    /// Inverse kinematics of the `L` positions of `block` (3L values) on `branch` at once, or
+    /// `None` if any of them needs the scalar path: a non-finite x, a limb that does not
+    /// reach, or (with [`Assembly::Working`]) a forward kinematics that fails or lands
+    /// elsewhere (the other assembly mode). The same arithmetic as the scalar
+    /// [`crate::kinematics::inverse_kinematics_on`].
+    #[inline(always)]
+    fn inverse_kinematics_lanes<S: Lanes<L>, const L: usize>(
+        &self,
+        block: &[f64],
+        branch: &[Branch; L],
+        assembly: Assembly,
+    ) -> Option<[[f64; 3]; L]> {
+        let p = self.params();
+        let (mut x, mut ok) = ([Vector3::zeros(); L], true);
+        for (j, xj) in x.iter_mut().enumerate() {
+            *xj = row(block, j);
+            ok &= xj[0].is_finite() & xj[1].is_finite() & xj[2].is_finite();
         }
-        match self.simd_level() {
-            Level::Scalar => drive::<NI, W, K, 1, Baseline, _, _>(inputs, outs, widths, name, on_error, |_| None, one),
-            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-            Level::Avx2 => lanes!(F4, 4, Avx2),
-            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-            Level::Avx512 => lanes!(F8, 8, Avx512),
-            // Sse2, and elsewhere than on x86 the levels that never are available
-            _ => lanes!(F4, 4, Baseline),
+        if !ok {
+            return None;
         }
+        let ([q2, q3], [left, right]) = kinematics::limb_angles(p, &x, branch);
+        let mut rows = [[0.0; 3]; L];
+        for j in 0..L {
+            ok &= kinematics::reaches(left[j]) & kinematics::reaches(right[j]);
+            rows[j] = [x[j][0], q2[j], q3[j]];
+        }
+        if !ok {
+            return None;
+        }
+        if assembly == Assembly::Working {
+            let flat = rows.as_flattened();
+            let q = Vector3::new(S::load(flat, 3, 0), S::load(flat, 3, 1), S::load(flat, 3, 2));
+            let (c, fk) = Configuration::<S>::compute(p, &q);
+            let (r2, h2, d2) = (fk.r2.to_array(), fk.h2.to_array(), fk.d2.to_array());
+            let fx = [c.x[0].to_array(), c.x[1].to_array(), c.x[2].to_array()];
+            for j in 0..L {
+                let distance = (Vector3::new(fx[0][j], fx[1][j], fx[2][j]) - x[j]).norm();
+                // the negation of the scalar call's refusal, `distance > tol`
+                #[allow(clippy::neg_cmp_op_on_partial_ord)]
+                let near = !(distance > kinematics::OTHER_MODE_TOL * (1.0 + x[j].norm()));
+                ok &= Fk { r2: r2[j], h2: h2[j], d2: d2[j] }.check(p).is_ok() && near;
+            }
+        }
+        ok.then_some(rows)
     }
 
     /// `kernel` on the `L` samples of `block` (3L values per input) at once, or `None` if any
@@ -281,7 +402,7 @@ impl Mechanism {
         self.batch(&Motion, [q, qd, qdd], outs, on_error)
     }
 
-    /// Batched [`Mechanism::inverse_kinematics_in`]: x (3N) → q (3N), one sample at a time.
+    /// Batched [`Mechanism::inverse_kinematics_in`]: x (3N) → q (3N).
     pub fn inverse_kinematics_batch(
         &self,
         x: &[f64],
@@ -293,7 +414,7 @@ impl Mechanism {
     }
 
     /// Batched [`Mechanism::inverse_kinematics_on`]: x (3N) → q (3N) on `branch`, one branch
-    /// for every sample (length 1) or one per sample (length N), one sample at a time.
+    /// for every sample (length 1) or one per sample (length N).
     ///
     /// # Panics
     /// Also if `branch` holds neither 1 nor N branches.
@@ -306,16 +427,8 @@ impl Mechanism {
         on_error: OnError<'_>,
     ) -> Result<usize, BatchError> {
         assert!(branch.len() == 1 || 3 * branch.len() == x.len(), "one branch, or one per sample");
-        let at = |i: usize| branch[if branch.len() == 1 { 0 } else { i }];
-        drive::<1, 3, 1, 1, Baseline, _, _>(
-            [x],
-            [q],
-            &[3],
-            Some("x"),
-            on_error,
-            |_| None,
-            |i| self.inverse_kinematics_on(&row(x, i), at(i), assembly).map(|q| [q[0], q[1], q[2]]),
-        )
+        let rows = InverseKinematicsRows { mechanism: self, x, branch, assembly };
+        self.dispatch(&rows, [x], [q], &[3], "x", on_error)
     }
 
     /// Batched [`Mechanism::branches`]: q (3N) → the signs of J_q22, J_q33 and det Jx (3N).

@@ -10,6 +10,7 @@ use nalgebra::{Matrix3, Vector3};
 use crate::error::{Error, Limb, Singularity};
 use crate::lanes::{Lane, Lanes};
 use crate::params::Params;
+use crate::trig;
 
 /// Default threshold on |det Jx| / a2² and on sin θ_H = s/a5 of the parallelogram below
 /// which a configuration counts as singular.
@@ -224,18 +225,6 @@ impl Branch {
     }
 }
 
-/// `v` in (−π, π].
-fn wrap_angle(v: f64) -> f64 {
-    let tau = 2.0 * core::f64::consts::PI;
-    if v > core::f64::consts::PI {
-        v - tau
-    } else if v <= -core::f64::consts::PI {
-        v + tau
-    } else {
-        v
-    }
-}
-
 /// Inverse kinematics q(x) in closed form on the elbow branch of the home pose (elbows C
 /// and D outside and below the base joints at q = (0, π/4, π/4)): [`inverse_kinematics_on`]
 /// with the default [`Branch`].
@@ -243,41 +232,78 @@ pub fn inverse_kinematics(p: &Params, x: &Vector3<f64>, assembly: Assembly) -> R
     inverse_kinematics_on(p, x, Branch::default(), assembly)
 }
 
+/// The two RSS limbs of eq. 1 solved for q2 and q3 at `L` positions side by side (see
+/// [`inverse_kinematics_on`]), with the ratio k/r of each limb, in [−1, 1] where it reaches
+/// (elsewhere its angle is garbage). Lane-wise scalar arithmetic and the lanes' atan2, so that
+/// every lane width gives the same bits.
+#[inline(always)]
+pub(crate) fn limb_angles<const L: usize>(
+    p: &Params,
+    x: &[Vector3<f64>; L],
+    branch: &[Branch; L],
+) -> ([[f64; L]; 2], [[f64; L]; 2]) {
+    let (a1, a2, dl) = (p.a1(), p.a2(), p.L() - p.l());
+    let (mut sin, mut cos, mut ratio) = ([[0.0; L]; 2], [[0.0; L]; 2], [[0.0; L]; 2]);
+    for j in 0..L {
+        let rho2 = a2 * a2 - x[j][0] * x[j][0];
+        let beta = x[j][2];
+        for (limb, (alpha, elbow)) in
+            [(x[j][1] + dl, branch[j].left), (-x[j][1] + dl, branch[j].right)].into_iter().enumerate()
+        {
+            let r2 = alpha * alpha + beta * beta;
+            let k = (rho2 - r2 - a1 * a1) / (2.0 * a1);
+            ratio[limb][j] = k / r2.sqrt();
+            let h = (r2 - k * k).max(0.0).sqrt();
+            let h = if elbow == Elbow::Out { h } else { -h };
+            // r²·(sin q, cos q) for q = ±acos(k/r) − atan2(β, α)
+            (sin[limb][j], cos[limb][j]) = (h * alpha - k * beta, k * alpha + h * beta);
+        }
+    }
+    ([trig::atan2(sin[0], cos[0]), trig::atan2(sin[1], cos[1])], ratio)
+}
+
+/// Whether k/r of a limb lets it reach (NaN does not).
+#[inline(always)]
+pub(crate) fn reaches(ratio: f64) -> bool {
+    ratio.abs() <= 1.0
+}
+
+/// The largest distance between x and the forward kinematics of its inverse kinematics that
+/// [`Assembly::Working`] accepts (m), relative to 1 + |x|.
+pub(crate) const OTHER_MODE_TOL: f64 = 1e-9;
+
 /// Inverse kinematics q(x) in closed form on the elbow branches `branch`, angles in
 /// (−π, π]; with [`Assembly::Working`], refusing an x that these angles assemble only in the
 /// other mode (det Jx < 0).
 ///
 /// For each RSS limb eq. 1 reads α cos q − β sin q = k with α = ±x2 − l + L, β = x3,
-/// k = (a2² − x1² − α² − β² − a1²)/(2 a1); then q = ±acos(k/√(α² + β²)) − atan2(β, α), the
-/// + root for the elbow out, the − root for the elbow in.
+/// k = (a2² − x1² − α² − β² − a1²)/(2 a1); then q = ±acos(k/r) − atan2(β, α) (r² = α² + β²),
+/// the + root for the elbow out, the − root for the elbow in, computed as the one
+/// atan2(±h α − k β, k α ± h β), h = √(r² − k²): the same angle, already in (−π, π], and
+/// lane-wise branch-free for the batched calls (within 1e-14 of the two-function form).
 pub fn inverse_kinematics_on(
     p: &Params,
     x: &Vector3<f64>,
     branch: Branch,
     assembly: Assembly,
 ) -> Result<Vector3<f64>, Error> {
-    let (a1, a2, dl) = (p.a1(), p.a2(), p.L() - p.l());
-    let rho2 = a2 * a2 - x[0] * x[0];
-    let limb = |alpha: f64, which: Limb, elbow: Elbow| -> Result<f64, Error> {
-        let beta = x[2];
-        let r = num_traits::Float::hypot(alpha, beta);
-        let k = (rho2 - alpha * alpha - beta * beta - a1 * a1) / (2.0 * a1);
-        let ratio = k / r;
-        #[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN ratio must fail too
-        if !(ratio.abs() <= 1.0) {
-            // squared-reach shortfall: (|k| − r)·2a1 in m²
-            return Err(Error::OutOfWorkspace { limb: which, excess: (k.abs() - r) * 2.0 * a1 });
+    let ([[q2], [q3]], ratios) = limb_angles(p, &[*x], &[branch]);
+    for (limb, (ratio, alpha)) in [Limb::Left, Limb::Right].into_iter().zip(ratios.into_iter().zip([x[1], -x[1]])) {
+        if !reaches(ratio[0]) {
+            // squared-reach shortfall: (|k| − r)·2a1 in m² (r by hypot: no overflow)
+            let (a1, a2, dl) = (p.a1(), p.a2(), p.L() - p.l());
+            let (alpha, beta) = (alpha + dl, x[2]);
+            let r = num_traits::Float::hypot(alpha, beta);
+            let k = (a2 * a2 - x[0] * x[0] - alpha * alpha - beta * beta - a1 * a1) / (2.0 * a1);
+            return Err(Error::OutOfWorkspace { limb, excess: (k.abs() - r) * 2.0 * a1 });
         }
-        let acos = num_traits::Float::acos(ratio);
-        let root = if elbow == Elbow::Out { acos } else { -acos };
-        Ok(wrap_angle(root - num_traits::Float::atan2(beta, alpha)))
-    };
-    let q = Vector3::new(x[0], limb(x[1] + dl, Limb::Left, branch.left)?, limb(-x[1] + dl, Limb::Right, branch.right)?);
+    }
+    let q = Vector3::new(x[0], q2, q3);
     if assembly == Assembly::Working {
         // eq. 1 holds for q and x, but x may be the other (det Jx < 0) root of the forward
         // kinematics of q: then x is not reachable in the working mode
         let distance = (forward_kinematics(p, &q)? - x).norm();
-        if distance > 1e-9 * (1.0 + x.norm()) {
+        if distance > OTHER_MODE_TOL * (1.0 + x.norm()) {
             return Err(Error::OtherAssemblyMode { distance });
         }
     }
