@@ -1,7 +1,7 @@
 //! The lanes' sin and cos against libm: within 2 ulp for |q| ≤ 1e5, libm's own values beyond
-//! and for NaN and ±∞, the same bits at every lane width.
+//! and for NaN and ±∞, the same bits at every lane width; their atan2 within 2 ulp of libm's.
 
-use asymbot::trig::{sin_cos, REDUCTION_LIMIT};
+use asymbot::trig::{atan2, sin_cos, REDUCTION_LIMIT};
 use proptest::prelude::*;
 
 /// Distance in units in the last place (of the larger magnitude; 0 for equal values).
@@ -134,5 +134,21 @@ fn against_high_precision() {
     for (q, s, c) in CORRECTLY_ROUNDED.map(|(q, s, c)| (f64::from_bits(q), f64::from_bits(s), f64::from_bits(c))) {
         let ([ps], [pc]) = sin_cos([q]);
         assert!(ulps(ps, s) <= 1.0 && ulps(pc, c) <= 1.0, "{q:e}: {ps:e} {pc:e} vs {s:e} {c:e}");
+    }
+}
+
+fn finite() -> impl Strategy<Value = f64> {
+    prop_oneof![-2.0..2.0f64, -1e3..1e3f64, -1e-200..1e-200f64, Just(0.0), Just(-0.0), Just(1.0), Just(-1.0)]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(20_000))]
+
+    /// atan2 of finite arguments within 2 ulp of libm's (signed zeros and ±π included).
+    #[test]
+    fn atan2_within_two_ulp_of_libm(y in finite(), x in finite()) {
+        let [a] = atan2([y], [x]);
+        let l = y.atan2(x);
+        prop_assert!(ulps(a, l) <= 2.0 && a.is_sign_negative() == l.is_sign_negative(), "atan2({y:e}, {x:e}) = {a:e} vs libm {l:e}");
     }
 }

@@ -139,7 +139,7 @@ fn atan2_one(y: f64, x: f64) -> f64 {
     let p = t - t * (s1 + s2);
     // the octant: atan2(|y|, |x|) = m·π/4 ± p
     let b = if big { 1.0 } else { 0.0 };
-    let (m, negate) = match (swap, x < 0.0) {
+    let (m, negate) = match (swap, x.is_sign_negative()) {
         (false, false) => (b, false),
         (true, false) => (2.0 - b, true),
         (false, true) => (4.0 - b, true),
