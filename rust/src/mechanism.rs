@@ -332,7 +332,7 @@ impl Mechanism {
     }
 
     /// The SIMD level of the batched calls: the one given to [`Mechanism::with_simd_level`],
-    /// else [`simd::level`] (`ASYMBOT_SIMD` or the best the CPU has).
+    /// else [`simd::level`] (`ASYMBOT_SIMD` or [`simd::best`]).
     pub fn simd_level(&self) -> simd::Level {
         self.simd.unwrap_or_else(simd::level)
     }

@@ -10,9 +10,10 @@
 //! | `avx2`   | 4     | F4 in one AVX2 register, with FMA available to the compiler |
 //! | `avx512` | 8     | [`F8`](crate::lanes::F8) in one AVX-512 register (AVX-512F, DQ, VL) |
 //!
-//! The default is the best level the CPU has; the environment variable `ASYMBOT_SIMD`
-//! (`scalar`, `sse2`, `avx2` or `avx512`, read once) forces one. An unknown value, or a level
-//! the CPU lacks, is reported on stderr and the best level is used instead. Every level
+//! The default is [`best`]: `avx2` where the CPU has it (also on AVX-512 CPUs, where it
+//! measured faster), else `sse2`; the environment variable `ASYMBOT_SIMD` (`scalar`, `sse2`,
+//! `avx2` or `avx512`, read once) forces one. An unknown value, or a level the CPU lacks, is
+//! reported on stderr and the default level is used instead. Every level
 //! gives the same bits: the kernels are IEEE operations lane by lane (Rust does not contract
 //! `a * b + c` into a fused multiply-add) and sin/cos is the one polynomial of
 //! [`crate::trig`] at every width. Without the `std` feature there is no detection: the
@@ -106,13 +107,16 @@ impl std::error::Error for UnknownLevel {}
 #[cfg(feature = "std")]
 impl std::error::Error for Unavailable {}
 
-/// The best level this CPU has.
+/// The default level: `avx2` where the CPU has it, else `sse2`. Not `avx512` even where the
+/// CPU has it: eight lanes measured 1.1–1.9 × slower a sample than four in AVX2 on this
+/// project's Xeon (docs/performance.md); `ASYMBOT_SIMD=avx512` or
+/// [`crate::Mechanism::with_simd_level`] selects it.
 pub fn best() -> Level {
-    Level::ALL.into_iter().rev().find(|l| l.available()).unwrap_or(Level::Sse2)
+    [Level::Avx2, Level::Sse2].into_iter().find(|l| l.available()).unwrap_or(Level::Sse2)
 }
 
 /// The level the batched calls use unless a [`crate::Mechanism`] was given another:
-/// `ASYMBOT_SIMD` if set to a level the CPU has, else the best one (read once).
+/// `ASYMBOT_SIMD` if set to a level the CPU has, else [`best`] (read once).
 #[cfg(feature = "std")]
 pub fn level() -> Level {
     static LEVEL: std::sync::OnceLock<Level> = std::sync::OnceLock::new();

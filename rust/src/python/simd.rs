@@ -4,8 +4,8 @@ use pyo3::prelude::*;
 
 use crate::simd::{self, Level};
 
-/// The SIMD level the batched calls use: "scalar", "sse2", "avx2" or "avx512" (the best the
-/// CPU has, or the one ASYMBOT_SIMD forces).
+/// The SIMD level the batched calls use: "scalar", "sse2", "avx2" or "avx512" (by default
+/// "avx2" where the CPU has it, else "sse2"; ASYMBOT_SIMD forces one).
 #[pyfunction]
 pub fn simd_level() -> &'static str {
     simd::level().name()
