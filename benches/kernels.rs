@@ -1,5 +1,6 @@
-//! Criterion benchmarks of the core: scalar calls and batched kernels per sample, and a floor
-//! (read a sample, the unavoidable sin/cos and square roots, write three outputs).
+//! Criterion benchmarks of the core: scalar calls and batched kernels per sample (the inverse
+//! dynamics, its derivatives and those of the forward dynamics), and a floor (read a sample,
+//! the unavoidable sin/cos and square roots, write three outputs).
 //! Run with `cargo bench`; per-sample figures are the reported time divided by N
 //! (criterion prints them as throughput in elements/s).
 
@@ -42,6 +43,11 @@ fn scalar(c: &mut Criterion) {
         });
     }
     g.bench_function("mass_matrix_lumped", |b| b.iter(|| m.mass_matrix(Model::Lumped, black_box(&q)).unwrap()));
+    g.bench_function("inverse_dynamics_derivatives_lumped", |b| {
+        b.iter(|| {
+            m.inverse_dynamics_derivatives(Model::Lumped, black_box(&q), black_box(&qd), black_box(&qdd)).unwrap()
+        })
+    });
     g.finish();
 }
 
@@ -60,6 +66,24 @@ fn batched(c: &mut Criterion) {
         for (name, model) in [("lumped", Model::Lumped), ("distributed", Model::Distributed)] {
             g.bench_with_input(BenchmarkId::new(format!("inverse_dynamics_{name}"), n), &n, |b, _| {
                 b.iter(|| m.inverse_dynamics_batch(model, [&q, &qd, &qdd], &mut out, OnError::Raise).unwrap())
+            });
+            if n == 100_000 {
+                continue;
+            }
+            // all the derivatives: ∂τ/∂q, ∂τ/∂q̇, ∂τ/∂q̈ (and ∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂τ at τ = the
+            // inputs' q̈ read as torques)
+            let mut d = [vec![0.0; 9 * n], vec![0.0; 9 * n], vec![0.0; 9 * n]];
+            g.bench_with_input(BenchmarkId::new(format!("inverse_dynamics_derivatives_{name}"), n), &n, |b, _| {
+                b.iter(|| {
+                    let [x, y, z] = &mut d;
+                    m.inverse_dynamics_derivatives_batch(model, [&q, &qd, &qdd], [x, y, z], OnError::Raise).unwrap()
+                })
+            });
+            g.bench_with_input(BenchmarkId::new(format!("forward_dynamics_derivatives_{name}"), n), &n, |b, _| {
+                b.iter(|| {
+                    let [x, y, z] = &mut d;
+                    m.forward_dynamics_derivatives_batch(model, [&q, &qd, &qdd], [x, y, z], OnError::Raise).unwrap()
+                })
             });
         }
     }

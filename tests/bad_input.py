@@ -204,6 +204,15 @@ class Rust:
     def fd(self, q, qd, tau, model="lumped"):
         return self.m.forward_dynamics(q, qd, tau, model=model)
 
+    def idd(self, q, qd, qdd, model="lumped"):
+        return self.m.inverse_dynamics_derivatives(q, qd, qdd, model=model)
+
+    def fdd(self, q, qd, tau, model="lumped"):
+        return self.m.forward_dynamics_derivatives(q, qd, tau, model=model)
+
+    def kd(self, q, qd, qdd):
+        return self.m.kinematics_derivatives(q, qd, qdd)
+
 
 class Ref:
     name = "ref"
@@ -244,10 +253,13 @@ ARGS = {
     "mm": ("q",),
     "bias": ("q", "qd"),
     "fd": ("q", "qd", "tau"),
+    "idd": ("q", "qd", "qdd"),
+    "fdd": ("q", "qd", "tau"),
+    "kd": ("q", "qd", "qdd"),
 }
-MODEL_FNS = ("id", "mm", "bias", "fd")
-Q_FNS = ("fk", "fkm", "jac", "id", "mm", "bias", "fd")
-DYN_FNS = ("fkm", "id", "mm", "bias", "fd")  # need Jx⁻¹ and the parallelogram
+MODEL_FNS = ("id", "mm", "bias", "fd", "idd", "fdd")
+Q_FNS = ("fk", "fkm", "jac", "id", "mm", "bias", "fd", "idd", "fdd", "kd")
+DYN_FNS = ("fkm", "id", "mm", "bias", "fd", "idd", "fdd", "kd")  # need Jx⁻¹ and the parallelogram
 GOOD = {"q": Q_OK, "qd": QD_OK, "qdd": QDD_OK, "x": X_OK, "tau": TAU_OK}
 
 

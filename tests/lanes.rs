@@ -20,6 +20,28 @@ fn state() -> impl Strategy<Value = [f64; 9]> {
 type Scalar<'a> = Box<dyn Fn(&[Vector3<f64>; 3]) -> Result<Vec<f64>, Error> + 'a>;
 type Batched<'a> = Box<dyn Fn([&[f64]; 3], &mut [f64], OnError<'_>) -> Result<usize, BatchError> + 'a>;
 
+/// The row-major entries of `K` 3×3 matrices, one after the other.
+fn rows<const K: usize>(ms: [nalgebra::Matrix3<f64>; K]) -> Vec<f64> {
+    ms.iter().flat_map(|m| m.transpose().as_slice().to_vec()).collect()
+}
+
+/// A batched call of `K` outputs of 9 values a row into one flat output of 9K values a row.
+fn split<const K: usize>(
+    o: &mut [f64],
+    f: impl FnOnce([&mut [f64]; K], OnError<'_>) -> Result<usize, BatchError>,
+    e: OnError<'_>,
+) -> Result<usize, BatchError> {
+    let n = o.len() / (9 * K);
+    let mut parts: [Vec<f64>; K] = core::array::from_fn(|_| vec![0.0; 9 * n]);
+    let r = f(parts.each_mut().map(|p| p.as_mut_slice()), e);
+    for k in 0..n {
+        for (j, p) in parts.iter().enumerate() {
+            o[9 * K * k + 9 * j..9 * K * k + 9 * (j + 1)].copy_from_slice(&p[9 * k..9 * k + 9]);
+        }
+    }
+    r
+}
+
 /// Every batched call as (name, width of its output row, scalar call, batched call); the
 /// batched call writes one flat output (the multi-output calls' outputs concatenated per
 /// row, through a scratch buffer).
@@ -76,6 +98,15 @@ fn calls(m: &Mechanism) -> Vec<(&'static str, usize, Scalar<'_>, Batched<'_>)> {
             Box::new(|[q, _, _], o, e| m.margins_batch(q, o, e)),
         ),
     ];
+    out.push((
+        "kinematics_derivatives",
+        54,
+        Box::new(move |a| {
+            m.kinematics_derivatives(&a[0], &a[1], &a[2])
+                .map(|d| rows([d.dx_dq, d.dxd_dq, d.dxd_dqd, d.dxdd_dq, d.dxdd_dqd, d.dxdd_dqdd]))
+        }),
+        Box::new(move |i, o, e| split(o, |outs, e| m.kinematics_derivatives_batch(i, outs, e), e)),
+    ));
     for model in Model::ALL {
         out.push((
             "inverse_dynamics",
@@ -106,6 +137,22 @@ fn calls(m: &Mechanism) -> Vec<(&'static str, usize, Scalar<'_>, Batched<'_>)> {
             3,
             Box::new(move |a| m.forward_dynamics(model, &a[0], &a[1], &a[2]).map(|t| t.as_slice().to_vec())),
             Box::new(move |i, o, e| m.forward_dynamics_batch(model, i, o, e)),
+        ));
+        out.push((
+            "inverse_dynamics_derivatives",
+            27,
+            Box::new(move |a| {
+                m.inverse_dynamics_derivatives(model, &a[0], &a[1], &a[2]).map(|d| rows([d.0, d.1, d.2]))
+            }),
+            Box::new(move |i, o, e| split(o, |outs, e| m.inverse_dynamics_derivatives_batch(model, i, outs, e), e)),
+        ));
+        out.push((
+            "forward_dynamics_derivatives",
+            27,
+            Box::new(move |a| {
+                m.forward_dynamics_derivatives(model, &a[0], &a[1], &a[2]).map(|d| rows([d.0, d.1, d.2]))
+            }),
+            Box::new(move |i, o, e| split(o, |outs, e| m.forward_dynamics_derivatives_batch(model, i, outs, e), e)),
         ));
     }
     out

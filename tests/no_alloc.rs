@@ -49,12 +49,16 @@ fn scalar_calls_do_not_allocate() {
         let (_, xd, xdd) = m.forward_kinematics_motion(&q, &qd, &qdd).unwrap();
         let back = m.inverse_kinematics(&x).unwrap();
         let (jx, jq) = m.jacobians(&q).unwrap();
+        let kd = m.kinematics_derivatives(&q, &qd, &qdd).unwrap();
         for model in [Model::Lumped, Model::Distributed] {
             let tau = m.inverse_dynamics(model, &q, &qd, &qdd).unwrap();
             let mm = m.mass_matrix(model, &q).unwrap();
             let h = m.bias_forces(model, &q, &qd).unwrap();
             let a = m.forward_dynamics(model, &q, &qd, &tau).unwrap();
+            let (dq, dqd, dqdd) = m.inverse_dynamics_derivatives(model, &q, &qd, &qdd).unwrap();
+            let (fq, fqd, ftau) = m.forward_dynamics_derivatives(model, &q, &qd, &tau).unwrap();
             acc += tau.sum() + mm.trace() + h.sum() + a.sum();
+            acc += dq.trace() + dqd.trace() + dqdd.trace() + fq.trace() + fqd.trace() + ftau.trace();
         }
         // errors are values too: no allocation on the failure path either
         let err = m.forward_kinematics(&Vector3::new(1.0, 0.0, 0.0)).unwrap_err();
@@ -63,6 +67,7 @@ fn scalar_calls_do_not_allocate() {
             + back.sum()
             + jx.trace()
             + jq.trace()
+            + kd.dxdd_dq.trace()
             + matches!(err, asymbot::Error::OutOfWorkspace { .. }) as u8 as f64;
     }
     let after = allocations();
@@ -95,6 +100,10 @@ fn small_batches_allocate_nothing_either() {
     let before = allocations();
     m.inverse_dynamics_batch(Model::Distributed, [&q, &qd, &qdd], &mut tau, OnError::Raise).unwrap();
     m.inverse_dynamics_batch(Model::Distributed, [&q, &qd, &qdd], &mut tau, OnError::Mask(&mut codes)).unwrap();
+    let mut d = [[0.0f64; 900]; 3];
+    let [a, b, c] = &mut d;
+    m.inverse_dynamics_derivatives_batch(Model::Distributed, [&q, &qd, &qdd], [a, b, c], OnError::Raise).unwrap();
+    m.forward_dynamics_derivatives_batch(Model::Lumped, [&q, &qd, &qdd], [a, b, c], OnError::Raise).unwrap();
     assert_eq!(allocations() - before, 0);
     assert!(tau.iter().all(|t| t.is_finite()));
 }

@@ -70,7 +70,8 @@ def test_mismatched_batch_sizes(engine, fn) -> None:
 
 
 EMPTY_SHAPES = {"fk": [(0, 3)], "fkm": [(0, 3)] * 3, "ik": [(0, 3)], "jac": [(0, 3, 3)] * 2,
-                "id": [(0, 3)], "mm": [(0, 3, 3)], "bias": [(0, 3)], "fd": [(0, 3)]}
+                "id": [(0, 3)], "mm": [(0, 3, 3)], "bias": [(0, 3)], "fd": [(0, 3)],
+                "idd": [(0, 3, 3)] * 3, "fdd": [(0, 3, 3)] * 3, "kd": [(0, 3, 3)] * 6}
 
 
 @pytest.mark.parametrize("engine,fn", engine_fns())

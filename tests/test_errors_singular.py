@@ -28,6 +28,7 @@ from bad_input import (
     Rust,
     call,
     engine_fns,
+    has,
     make,
     outcome,
     q_at_x2,
@@ -86,7 +87,8 @@ def test_exact_singularity_with_zero_threshold(fn) -> None:
     p = Params(L=0.5, l=0.25, a1=0.25, a2=0.5)
     q = np.zeros(3)
     np.testing.assert_array_equal(Rust(p, tol=0.0).fk(q), [0.0, 0.0, 0.0])
-    assert isinstance(outcome(lambda: call(Ref(p), fn if fn != "fd" else "id", dict(GOOD, q=q))).exc,
+    # the reference's counterpart: inverse dynamics where it has no such function
+    assert isinstance(outcome(lambda: call(Ref(p), fn if has("ref", fn) else "id", dict(GOOD, q=q))).exc,
                       SingularityError)
     o = outcome(lambda: call(Rust(p, tol=0.0), fn, dict(GOOD, q=q)), f"rust.{fn} at det Jx = 0")
     assert isinstance(o.exc, SingularityError), o

@@ -27,7 +27,9 @@ class Mechanism(asymbot_rs.Mechanism):
     mapping of its fields. See ``asymbot_rs.Mechanism`` for the methods:
     ``forward_kinematics``, ``inverse_kinematics``, ``jacobians``, ``margins``,
     ``inverse_dynamics``, ``mass_matrix``, ``bias_forces``, ``gravity_forces``,
-    ``forward_dynamics``, ``simulate``.
+    ``forward_dynamics``, ``simulate``, and the exact derivatives
+    ``inverse_dynamics_derivatives``, ``forward_dynamics_derivatives`` and
+    ``kinematics_derivatives``.
     """
 
     __slots__ = ("_params",)

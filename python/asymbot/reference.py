@@ -322,7 +322,7 @@ def _configuration(p: Params, q: np.ndarray, single: bool) -> _Pose:
 
 def _jx(pose: _Pose) -> np.ndarray:
     n = pose.x.shape[0]
-    J = np.zeros((n, 3, 3))
+    J = np.zeros((n, 3, 3), dtype=pose.x.dtype)
     J[:, 0, 0] = 1.0
     J[:, 1, :] = pose.u
     J[:, 2, :] = pose.w
@@ -335,7 +335,7 @@ def _jx_inv(pose: _Pose) -> np.ndarray:
     n = det.shape[0]
     k = 1.0 / det
     x1 = pose.x[:, 0]
-    Ji = np.zeros((n, 3, 3))
+    Ji = np.zeros((n, 3, 3), dtype=det.dtype)
     Ji[:, 0, 0] = 1.0
     Ji[:, 1, 0] = x1 * (u[:, 2] - w[:, 2]) * k
     Ji[:, 1, 1] = w[:, 2] * k
@@ -397,7 +397,7 @@ def _central_limb(pose: _Pose, mo: _Motion):
     sd = -x2 * x2d / s
     sdd = -(x2d**2 + x2 * x2dd) / s - (x2 * x2d) ** 2 / s**3
     n = s.shape[0]
-    JI = np.zeros((n, 3, 3))
+    JI = np.zeros((n, 3, 3), dtype=mo.jxq.dtype)
     JI[:, 0, 0] = 1.0
     JI[:, 1, :] = mo.jxq[:, 1, :]
     JI[:, 2, :] = (-x2 / s)[:, None] * mo.jxq[:, 1, :]  # eq. 5f
@@ -414,9 +414,9 @@ _Body = tuple[str, float, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 def _lumped_bodies(p: Params, pose: _Pose, mo: _Motion) -> list[_Body]:
     """The lumped masses of eq. 3–4: (name, mass, position, ∂p/∂q, ṗ, p̈) per body, batched."""
     n = pose.x.shape[0]
-    JC = np.zeros((n, 3, 3))
+    JC = np.zeros((n, 3, 3), dtype=pose.TC.dtype)
     JC[:, :, 1] = pose.TC  # eq. 5b
-    JD = np.zeros((n, 3, 3))
+    JD = np.zeros((n, 3, 3), dtype=pose.TD.dtype)
     JD[:, :, 2] = pose.TD  # eq. 5c
     JH = np.zeros((n, 3, 3))
     JH[:, 0, 0] = 1.0  # eq. 5e
@@ -441,7 +441,7 @@ def _lumped_bodies(p: Params, pose: _Pose, mo: _Motion) -> list[_Body]:
 
 def _skew(r: np.ndarray) -> np.ndarray:
     n = r.shape[0]
-    S = np.zeros((n, 3, 3))
+    S = np.zeros((n, 3, 3), dtype=r.dtype)
     S[:, 0, 1], S[:, 0, 2] = -r[:, 2], r[:, 1]
     S[:, 1, 0], S[:, 1, 2] = r[:, 2], -r[:, 0]
     S[:, 2, 0], S[:, 2, 1] = -r[:, 1], r[:, 0]
@@ -451,9 +451,9 @@ def _skew(r: np.ndarray) -> np.ndarray:
 def _distal_omega_jacobians(p: Params, pose: _Pose, mo: _Motion) -> tuple[np.ndarray, np.ndarray]:
     """J_ω = ∂ω/∂q̇ of bars CE and DF (eq. 13): ω = r × ṙ / a2², ṙ = (Jxq − ∂C/∂q) q̇."""
     n = pose.x.shape[0]
-    JC = np.zeros((n, 3, 3))
+    JC = np.zeros((n, 3, 3), dtype=pose.TC.dtype)
     JC[:, :, 1] = pose.TC
-    JD = np.zeros((n, 3, 3))
+    JD = np.zeros((n, 3, 3), dtype=pose.TD.dtype)
     JD[:, :, 2] = pose.TD
     k = 1.0 / (p.a2 * p.a2)
     Jw_ce = k * _skew(pose.u) @ (mo.jxq - JC)
@@ -489,7 +489,7 @@ def _tau(p: Params, pose: _Pose, mo: _Motion, model: str) -> np.ndarray:
         Jw_ce, Jw_df = _distal_omega_jacobians(p, pose, mo)
         _, _, wd_ce, wd_df = _distal_omegas(p, pose, mo)
         tau += p.I_CE * (np.einsum("nji,nj->ni", Jw_ce, wd_ce) + np.einsum("nji,nj->ni", Jw_df, wd_df))
-    return tau + friction(p, mo.qd)
+    return tau + _friction(p, mo.qd)
 
 
 # --------------------------------------------------------------------------------------------
@@ -694,10 +694,16 @@ def friction(p: Params, qd) -> np.ndarray:
     τ (hence to h, not to M). qd: (3,) or (N, 3)."""
     p = _check_params(p)
     qd2d, single = _states("qd", qd)
+    return _out(_friction(p, qd2d), single)
+
+
+def _friction(p: Params, qd: np.ndarray) -> np.ndarray:
+    """:func:`friction` of an (N, 3) array; complex-safe for complex-step derivatives (the
+    sign law takes the sign of the real part: its derivative is zero)."""
     fv = np.array([p.fv1, p.fv2, p.fv3])
     fc = np.array([p.fc1, p.fc2, p.fc3])
-    coulomb = np.tanh(qd2d / p.v_eps) if p.v_eps > 0.0 else np.sign(qd2d)
-    return _out(fv * qd2d + fc * coulomb, single)
+    coulomb = np.tanh(qd / p.v_eps) if p.v_eps > 0.0 else np.sign(qd.real)
+    return fv * qd + fc * coulomb
 
 
 

@@ -20,8 +20,9 @@ use crate::error::{BatchError, Error, ErrorCode};
 use crate::kinematics::{Assembly, Configuration};
 use crate::lanes::{Lanes, F4};
 use crate::mechanism::{
-    BiasForces, DynamicsTerms, ForwardDynamics, GravityForces, InverseDynamics, Jacobians, JointAccelerations,
-    JointRates, Kernel, Margins, MassMatrix, Mechanism, Motion, Position, TaskJacobian,
+    BiasForces, DynamicsTerms, ForwardDynamics, ForwardDynamicsDerivatives, GravityForces, InverseDynamics,
+    InverseDynamicsDerivatives, Jacobians, JointAccelerations, JointRates, Kernel, KinematicsDerivativesKernel,
+    Margins, MassMatrix, Mechanism, Motion, Position, TaskJacobian,
 };
 
 /// Below this many samples a batch runs on the calling thread only.
@@ -56,13 +57,14 @@ pub fn map_rows<const NI: usize, const W: usize, F>(
 where
     F: Fn([Vector3<f64>; NI]) -> Result<[f64; W], Error> + Sync,
 {
-    drive::<NI, W, 1, 1, _, _>(inputs, [out], &[W], OnError::Raise, |_| None, |i| f(inputs.map(|a| row(a, i))))
+    drive::<NI, W, 1, 1, _, _>(inputs, [out], &[W], OnError::Raise, |_, _, _| false, |i| f(inputs.map(|a| row(a, i))))
         .map(|_| ())
 }
 
-/// The batch driver: rows `i` of the inputs go in groups of `L` through `group(i)` (which may
-/// decline with `None`) and otherwise one by one through `row(i)`. Each row of `W` values
-/// is the concatenation of the `K` outputs, of `widths` values each.
+/// The batch driver: rows `i` of the inputs go in groups of `L` through `group(i, outs, r)`,
+/// which writes them into rows r.. of the chunk's outputs `outs` or declines with `false`
+/// (writing nothing), and otherwise one by one through `row(i)`. Each row of `W` values is
+/// the concatenation of the `K` outputs, of `widths` values each.
 fn drive<const NI: usize, const W: usize, const K: usize, const L: usize, G, R>(
     inputs: [&[f64]; NI],
     outs: [&mut [f64]; K],
@@ -72,7 +74,7 @@ fn drive<const NI: usize, const W: usize, const K: usize, const L: usize, G, R>(
     row: R,
 ) -> Result<usize, BatchError>
 where
-    G: Fn(usize) -> Option<[[f64; W]; L]> + Sync,
+    G: Fn(usize, &mut [&mut [f64]; K], usize) -> bool + Sync,
     R: Fn(usize) -> Result<[f64; W], Error> + Sync,
 {
     assert!(widths.len() == K && widths.iter().sum::<usize>() == W, "the outputs' widths make up a row");
@@ -99,17 +101,12 @@ where
         let (mut r, mut failed) = (0, 0);
         while r < rows {
             let whole = L > 1 && r + L <= rows;
-            if whole {
-                if let Some(res) = group(start + r) {
-                    for (j, v) in res.iter().enumerate() {
-                        put(&mut outs, r + j, v);
-                    }
-                    if let Some(c) = codes.as_deref_mut() {
-                        c[r..r + L].fill(ErrorCode::Ok as u8);
-                    }
-                    r += L;
-                    continue;
+            if whole && group(start + r, &mut outs, r) {
+                if let Some(c) = codes.as_deref_mut() {
+                    c[r..r + L].fill(ErrorCode::Ok as u8);
                 }
+                r += L;
+                continue;
             }
             let end = if whole { r + L } else { r + 1 };
             for r in r..end {
@@ -182,36 +179,51 @@ impl Mechanism {
             outs,
             Kn::WIDTHS,
             on_error,
-            |i| self.lanes::<F4, Kn, NI, W, 4>(kernel, inputs.map(|a| &a[3 * i..3 * (i + 4)])),
+            |i, outs, r| self.lanes::<F4, Kn, NI, W, K, 4>(kernel, inputs.map(|a| &a[3 * i..3 * (i + 4)]), outs, r),
             |i| self.run(kernel, inputs.map(|a| row(a, i))),
         )
     }
 
-    /// `kernel` on the `L` samples of `block` (3L values per input) at once, or `None` if any
-    /// of them needs the scalar path: a non-finite input or result, or a configuration that
-    /// fails the checks of [`Kernel::LEVEL`].
+    /// `kernel` on the `L` samples of `block` (3L values per input) at once, written into rows
+    /// `r..r + L` of `outs`; `false` (and nothing written) if any of them needs the scalar
+    /// path: a non-finite input or result, or a configuration that fails the checks of
+    /// [`Kernel::LEVEL`].
     #[inline(always)]
-    fn lanes<S, Kn, const NI: usize, const W: usize, const L: usize>(
+    fn lanes<S, Kn, const NI: usize, const W: usize, const K: usize, const L: usize>(
         &self,
         kernel: &Kn,
         block: [&[f64]; NI],
-    ) -> Option<[[f64; W]; L]>
+        outs: &mut [&mut [f64]; K],
+        r: usize,
+    ) -> bool
     where
         S: Lanes<L>,
         Kn: Kernel<NI, W>,
     {
         if !block.iter().all(|b| b.iter().all(|v| v.is_finite())) {
-            return None;
+            return false;
         }
         let args = block.map(|b| Vector3::from_fn(|k, _| S::load(b, 3, k)));
         let (c, fk) = Configuration::<S>::compute(self.params(), &args[0]);
         if !c.lanes_pass(self.params(), &fk, Kn::LEVEL, self.singular_tol()) {
-            return None;
+            return false;
         }
-        let out = kernel.eval(self.coefficients(), &c, &args).map(|v| v.to_array());
-        // transpose lanes to rows
-        let rows: [[f64; W]; L] = core::array::from_fn(|j| core::array::from_fn(|w| out[w][j]));
-        rows.iter().flatten().all(|v| v.is_finite()).then_some(rows)
+        let out = kernel.eval(self.coefficients(), &c, &args);
+        if !out.iter().all(|v| v.to_array().iter().all(|x| x.is_finite())) {
+            return false;
+        }
+        // lanes to rows
+        let mut at = 0;
+        for (o, &w) in outs.iter_mut().zip(Kn::WIDTHS) {
+            let rows = &mut o[w * r..w * (r + L)];
+            for (k, v) in out[at..at + w].iter().enumerate() {
+                for (j, x) in v.to_array().into_iter().enumerate() {
+                    rows[w * j + k] = x;
+                }
+            }
+            at += w;
+        }
+        true
     }
 
     /// Batched [`Mechanism::forward_kinematics`]: q (3N) → x (3N).
@@ -247,7 +259,7 @@ impl Mechanism {
             [q],
             &[3],
             on_error,
-            |_| None,
+            |_, _, _| false,
             |i| self.inverse_kinematics_in(&row(x, i), assembly).map(|q| [q[0], q[1], q[2]]),
         )
     }
@@ -265,7 +277,7 @@ impl Mechanism {
             [margins],
             &[4],
             on_error,
-            |_| None,
+            |_, _, _| false,
             |i| self.margins_at(&row(q, i), &row(x, i)),
         )
     }
@@ -376,5 +388,40 @@ impl Mechanism {
         on_error: OnError<'_>,
     ) -> Result<usize, BatchError> {
         self.batch(&ForwardDynamics(model), [q, qd, tau], [qdd], on_error)
+    }
+
+    /// Batched [`Mechanism::inverse_dynamics_derivatives`]: (q, q̇, q̈) → ∂τ/∂q, ∂τ/∂q̇,
+    /// ∂τ/∂q̈ (9N each, row-major 3×3 blocks).
+    pub fn inverse_dynamics_derivatives_batch(
+        &self,
+        model: Model,
+        [q, qd, qdd]: [&[f64]; 3],
+        outs: [&mut [f64]; 3],
+        on_error: OnError<'_>,
+    ) -> Result<usize, BatchError> {
+        self.batch(&InverseDynamicsDerivatives(model), [q, qd, qdd], outs, on_error)
+    }
+
+    /// Batched [`Mechanism::forward_dynamics_derivatives`]: (q, q̇, τ) → ∂q̈/∂q, ∂q̈/∂q̇,
+    /// ∂q̈/∂τ (9N each, row-major 3×3 blocks).
+    pub fn forward_dynamics_derivatives_batch(
+        &self,
+        model: Model,
+        [q, qd, tau]: [&[f64]; 3],
+        outs: [&mut [f64]; 3],
+        on_error: OnError<'_>,
+    ) -> Result<usize, BatchError> {
+        self.batch(&ForwardDynamicsDerivatives(model), [q, qd, tau], outs, on_error)
+    }
+
+    /// Batched [`Mechanism::kinematics_derivatives`]: (q, q̇, q̈) → ∂x/∂q, ∂ẋ/∂q, ∂ẋ/∂q̇,
+    /// ∂ẍ/∂q, ∂ẍ/∂q̇, ∂ẍ/∂q̈ (9N each, row-major 3×3 blocks).
+    pub fn kinematics_derivatives_batch(
+        &self,
+        [q, qd, qdd]: [&[f64]; 3],
+        outs: [&mut [f64]; 6],
+        on_error: OnError<'_>,
+    ) -> Result<usize, BatchError> {
+        self.batch(&KinematicsDerivativesKernel, [q, qd, qdd], outs, on_error)
     }
 }

@@ -159,6 +159,12 @@ fn check_values(
     Ok(())
 }
 
+/// The vector with `v` at index `j` and zeros elsewhere.
+#[inline(always)]
+pub(crate) fn axis<S: Lane>(j: usize, v: S) -> Vector3<S> {
+    Vector3::from_fn(|i, _| if i == j { v } else { S::zero() })
+}
+
 /// Which assembly modes inverse kinematics accepts.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Assembly {
@@ -278,11 +284,6 @@ impl Configuration {
         Self::from_trig(p, q, x, Lane::sin_cos(q[1]), Lane::sin_cos(q[2]))
     }
 
-    /// J_xq = Jx⁻¹·Jq (eq. 5a), in closed form.
-    pub fn jxq(&self) -> Matrix3<f64> {
-        Matrix3::from_columns(&[0, 1, 2].map(|j| self.jx_solve(&Vector3::ith(j, self.jq[j]))))
-    }
-
     /// Jx of eq. 2.
     pub fn jx(&self) -> Matrix3<f64> {
         Matrix3::new(1.0, 0.0, 0.0, self.u[0], self.u[1], self.u[2], self.w[0], self.w[1], self.w[2])
@@ -299,7 +300,12 @@ impl<S: Lane> Configuration<S> {
     /// result with [`Configuration::check`] (lane by lane for several samples).
     #[inline(always)]
     pub fn compute(p: &Params, q: &Vector3<S>) -> (Self, Fk<S>) {
-        let (sc2, sc3) = (q[1].sin_cos(), q[2].sin_cos());
+        Self::compute_from_trig(p, q, q[1].sin_cos(), q[2].sin_cos())
+    }
+
+    /// [`Configuration::compute`] given the sines and cosines of q2 and q3.
+    #[inline(always)]
+    pub(crate) fn compute_from_trig(p: &Params, q: &Vector3<S>, sc2: (S, S), sc3: (S, S)) -> (Self, Fk<S>) {
         let (x, fk) = fk_raw(p, q[0], sc2, sc3);
         (Self::from_trig(p, q, &x, sc2, sc3), fk)
     }
@@ -344,6 +350,13 @@ impl<S: Lane> Configuration<S> {
         Configuration { q: *q, x: *x, sc2, sc3, u, w, jq, det_jx, inv_det_jx: S::splat(1.0) / det_jx, s }
     }
 
+    /// J_xq = Jx⁻¹·Jq (eq. 5a) = ∂x/∂q, the task Jacobian, in closed form.
+    #[inline(always)]
+    pub fn jxq(&self) -> Matrix3<S> {
+        let col = |j: usize| self.jx_solve(&axis(j, self.jq[j]));
+        Matrix3::from_columns(&[col(0), col(1), col(2)])
+    }
+
     /// Jx⁻¹·v in closed form, Jx = [[1, 0, 0], [x1, u2, u3], [x1, w2, w3]] (no 3×3 inverse).
     #[inline(always)]
     pub fn jx_solve(&self, v: &Vector3<S>) -> Vector3<S> {
@@ -366,20 +379,29 @@ impl<S: Lane> Configuration<S> {
         self.jq.component_mul(&self.jx_solve_transposed(f))
     }
 
+    /// ∂C/∂q2, ∂²C/∂q2², ∂D/∂q3 and ∂²D/∂q3² (eq. 5b, 5c; and ∂³C/∂q2³ = −∂C/∂q2,
+    /// ∂³D/∂q3³ = −∂D/∂q3).
+    #[inline(always)]
+    pub fn elbow_derivatives(&self, p: &Params) -> [Vector3<S>; 4] {
+        let (a1, zero) = (S::splat(p.a1()), S::zero());
+        let ((s2, c2), (s3, c3)) = (self.sc2, self.sc3);
+        [
+            Vector3::new(zero, a1 * s2, a1 * c2),
+            Vector3::new(zero, a1 * c2, -a1 * s2),
+            Vector3::new(zero, -a1 * s3, a1 * c3),
+            Vector3::new(zero, -a1 * c3, -a1 * s3),
+        ]
+    }
+
     /// Velocities and accelerations of x, C and D for actuator rates (q̇, q̈) (eq. 2 and its
     /// time derivative).
     #[inline(always)]
     pub fn motion(&self, p: &Params, qd: &Vector3<S>, qdd: &Vector3<S>) -> Motion<S> {
-        let (a1, zero) = (S::splat(p.a1()), S::zero());
-        let (s2, c2) = self.sc2;
-        let (s3, c3) = self.sc3;
-        // ∂C/∂q2 and ∂D/∂q3 (eq. 5b, 5c)
-        let tc = Vector3::new(zero, a1 * s2, a1 * c2);
-        let td = Vector3::new(zero, -a1 * s3, a1 * c3);
+        let [tc, tc2, td, td2] = self.elbow_derivatives(p);
         let cd = tc * qd[1];
         let dd = td * qd[2];
-        let cdd = tc * qdd[1] + Vector3::new(zero, a1 * c2, -a1 * s2) * (qd[1] * qd[1]);
-        let ddd = td * qdd[2] + Vector3::new(zero, -a1 * c3, -a1 * s3) * (qd[2] * qd[2]);
+        let cdd = tc * qdd[1] + tc2 * (qd[1] * qd[1]);
+        let ddd = td * qdd[2] + td2 * (qd[2] * qd[2]);
         let xd = self.jx_solve(&self.jq.component_mul(qd));
         let (vc, vd) = (xd - cd, xd - dd);
         // d/dt of |E − C|² = a2²:  u·ẍ = u·C̈ − |ẋ − Ċ|²  (and likewise for w)

@@ -4,7 +4,8 @@
 //! four independent chains of divisions and square roots overlap).
 //!
 //! Every algorithm is written once over [`Lane`]; this module is the seam where wider SIMD
-//! lanes or dual numbers plug in.
+//! lanes plug in, and dual numbers ([`crate::dual::Dual`], generic over the lane) ride on
+//! whatever lanes exist.
 
 use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
 
@@ -27,6 +28,9 @@ pub trait Lane:
     fn tanh(self) -> Self;
     /// The sign, lane-wise: −1, +1, and 0 for ±0 (the exact Coulomb law's sign(0) = 0).
     fn sign(self) -> Self;
+    /// Lane-wise select: `a` in the lanes where self > 0, `b` elsewhere (NaN included); what
+    /// the non-smooth operations of [`crate::dual::Dual`] need.
+    fn if_positive(self, a: Self, b: Self) -> Self;
 }
 
 /// A [`Lane`] of `L` samples that the batched calls load from and store to row-major slices.
@@ -70,6 +74,14 @@ impl Lane for f64 {
     #[inline(always)]
     fn sign(self) -> Self {
         sign0(self)
+    }
+    #[inline(always)]
+    fn if_positive(self, a: Self, b: Self) -> Self {
+        if self > 0.0 {
+            a
+        } else {
+            b
+        }
     }
 }
 
@@ -157,6 +169,10 @@ impl Lane for F4 {
     #[inline(always)]
     fn sign(self) -> Self {
         self.map(sign0)
+    }
+    #[inline(always)]
+    fn if_positive(self, a: Self, b: Self) -> Self {
+        F4(core::array::from_fn(|j| self.0[j].if_positive(a.0[j], b.0[j])))
     }
 }
 

@@ -25,6 +25,7 @@
 
 pub mod batch;
 pub mod control;
+pub mod dual;
 pub mod dynamics;
 pub mod error;
 pub mod kinematics;
@@ -44,7 +45,7 @@ pub use batch::OnError;
 pub use dynamics::{Model, ParseModelError};
 pub use error::{BatchError, Error, ErrorCode, Limb, Singularity};
 pub use kinematics::Assembly;
-pub use mechanism::Mechanism;
+pub use mechanism::{DynamicsDerivatives, KinematicsDerivatives, Mechanism};
 /// The linear-algebra crate of the API's vectors and matrices, re-exported so that users need
 /// not match its version.
 pub use nalgebra;

@@ -27,6 +27,29 @@ pub struct Mechanism {
 /// (x, ẋ, ẍ) of the end effector.
 pub type PositionVelocityAcceleration = (Vector3<f64>, Vector3<f64>, Vector3<f64>);
 
+/// Three 3×3 matrices of partial derivatives, entry (i, j) = ∂out_i/∂in_j: (∂τ/∂q, ∂τ/∂q̇,
+/// ∂τ/∂q̈) or (∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂τ).
+pub type DynamicsDerivatives = (Matrix3<f64>, Matrix3<f64>, Matrix3<f64>);
+
+/// The derivatives of the end effector's motion (x, ẋ, ẍ) with respect to (q, q̇, q̈), entry
+/// (i, j) = ∂out_i/∂in_j. ẋ = J q̇ and ẍ = J q̈ + J̇ q̇ with J = ∂x/∂q the task Jacobian, so
+/// that ∂ẋ/∂q̇ = ∂ẍ/∂q̈ = J, ∂ẋ/∂q = J̇ and ∂ẍ/∂q̇ = 2 J̇.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KinematicsDerivatives {
+    /// ∂x/∂q = J
+    pub dx_dq: Matrix3<f64>,
+    /// ∂ẋ/∂q
+    pub dxd_dq: Matrix3<f64>,
+    /// ∂ẋ/∂q̇ = J
+    pub dxd_dqd: Matrix3<f64>,
+    /// ∂ẍ/∂q
+    pub dxdd_dq: Matrix3<f64>,
+    /// ∂ẍ/∂q̇
+    pub dxdd_dqd: Matrix3<f64>,
+    /// ∂ẍ/∂q̈ = J
+    pub dxdd_dqdd: Matrix3<f64>,
+}
+
 /// One algorithm as the checked calls see it: `NI` inputs of three values per sample (the
 /// first is q) and `W` output values per sample, at a configuration checked to
 /// [`Kernel::LEVEL`]. The output row is the concatenation of the call's outputs, of widths
@@ -135,9 +158,7 @@ impl Kernel<1, 9> for TaskJacobian {
     const WIDTHS: &'static [usize] = &[9];
     const QUANTITY: &'static str = "J";
     fn eval<S: Lane>(&self, _: &Coefficients, c: &Configuration<S>, _: &[Vector3<S>; 1]) -> [S; 9] {
-        let z = S::zero();
-        let col = |j: usize| c.jx_solve(&Vector3::from_fn(|i, _| if i == j { c.jq[j] } else { z }));
-        m9(Matrix3::from_columns(&[col(0), col(1), col(2)]))
+        m9(c.jxq())
     }
 }
 
@@ -251,13 +272,62 @@ impl Kernel<3, 3> for ForwardDynamics {
         v3(dynamics::forward_dynamics(k, self.0, c, &a[1], &a[2]))
     }
     fn diagnose(&self, k: &Coefficients, c: &Configuration, _: &[Vector3<f64>; 3]) -> Error {
-        let mm = dynamics::mass_matrix(k, self.0, c);
-        let (_, pivots) = dynamics::cholesky(&mm);
-        if pivots.iter().all(|d| *d > 0.0) {
-            Error::NonFiniteResult { quantity: Self::QUANTITY }
-        } else {
-            Error::MassMatrixNotPositiveDefinite { det: mm.determinant() }
-        }
+        mass_matrix_error(k, self.0, c, Self::QUANTITY)
+    }
+}
+
+/// (∂τ/∂q, ∂τ/∂q̇, ∂τ/∂q̈ = M) (the tangent model of [`dynamics::derivatives`]).
+pub(crate) struct InverseDynamicsDerivatives(pub Model);
+impl Kernel<3, 27> for InverseDynamicsDerivatives {
+    const LEVEL: Level = Level::Full;
+    const INPUTS: [&'static str; 3] = ["q", "qd", "qdd"];
+    const WIDTHS: &'static [usize] = &[9, 9, 9];
+    const QUANTITY: &'static str = "dtau_dq, dtau_dqd, dtau_dqdd";
+    fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 27] {
+        let (dq, dqd, dqdd) = dynamics::derivatives::inverse_dynamics_derivatives(k, self.0, c, &a[1], &a[2]);
+        cat(&[&m9(dq), &m9(dqd), &m9(dqdd)])
+    }
+}
+
+/// (∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂τ = M⁻¹) from the inverse dynamics' derivatives.
+pub(crate) struct ForwardDynamicsDerivatives(pub Model);
+impl Kernel<3, 27> for ForwardDynamicsDerivatives {
+    const LEVEL: Level = Level::Full;
+    const INPUTS: [&'static str; 3] = ["q", "qd", "tau"];
+    const WIDTHS: &'static [usize] = &[9, 9, 9];
+    const QUANTITY: &'static str = "dqdd_dq, dqdd_dqd, dqdd_dtau";
+    fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 27] {
+        let (dq, dqd, dtau) = dynamics::derivatives::forward_dynamics_derivatives(k, self.0, c, &a[1], &a[2]);
+        cat(&[&m9(dq), &m9(dqd), &m9(dtau)])
+    }
+    fn diagnose(&self, k: &Coefficients, c: &Configuration, _: &[Vector3<f64>; 3]) -> Error {
+        mass_matrix_error(k, self.0, c, Self::QUANTITY)
+    }
+}
+
+/// ∂x/∂q, ∂ẋ/∂q, ∂ẋ/∂q̇, ∂ẍ/∂q, ∂ẍ/∂q̇, ∂ẍ/∂q̈ (the tangent model of
+/// [`dynamics::derivatives`]).
+pub(crate) struct KinematicsDerivativesKernel;
+impl Kernel<3, 54> for KinematicsDerivativesKernel {
+    const LEVEL: Level = Level::Full;
+    const INPUTS: [&'static str; 3] = ["q", "qd", "qdd"];
+    const WIDTHS: &'static [usize] = &[9, 9, 9, 9, 9, 9];
+    const QUANTITY: &'static str = "kinematics derivatives";
+    fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 54] {
+        let d = dynamics::derivatives::motion_derivatives(k.params(), c, &a[1], &a[2]);
+        cat(&d.map(m9).each_ref().map(|m| m.as_slice()))
+    }
+}
+
+/// Why the forward dynamics (or its derivatives) of finite inputs at a valid configuration is
+/// not finite: a mass matrix that is not positive definite, or else an overflow.
+fn mass_matrix_error(k: &Coefficients, model: Model, c: &Configuration, quantity: &'static str) -> Error {
+    let mm = dynamics::mass_matrix(k, model, c);
+    let (_, pivots) = dynamics::cholesky(&mm);
+    if pivots.iter().all(|d| *d > 0.0) {
+        Error::NonFiniteResult { quantity }
+    } else {
+        Error::MassMatrixNotPositiveDefinite { det: mm.determinant() }
     }
 }
 
@@ -436,5 +506,52 @@ impl Mechanism {
         tau: &Vector3<f64>,
     ) -> Result<Vector3<f64>, Error> {
         self.run(&ForwardDynamics(model), [*q, *qd, *tau]).map(|a| vec(&a))
+    }
+
+    /// The derivatives of the inverse dynamics at (q, q̇, q̈): (∂τ/∂q, ∂τ/∂q̇, ∂τ/∂q̈ = M(q)),
+    /// exact to round-off (a tangent model, see [`crate::dynamics::derivatives`]), friction
+    /// included. With the exact Coulomb law (v_eps = 0), ∂τ_i/∂q̇_i has no Coulomb part: its
+    /// derivative is zero away from q̇_i = 0, and undefined at q̇_i = 0, where zero is
+    /// returned. Refuses what [`Mechanism::inverse_dynamics`] refuses.
+    pub fn inverse_dynamics_derivatives(
+        &self,
+        model: Model,
+        q: &Vector3<f64>,
+        qd: &Vector3<f64>,
+        qdd: &Vector3<f64>,
+    ) -> Result<DynamicsDerivatives, Error> {
+        self.run(&InverseDynamicsDerivatives(model), [*q, *qd, *qdd]).map(|o| (mat(&o), mat(&o[9..]), mat(&o[18..])))
+    }
+
+    /// The derivatives of the forward dynamics at (q, q̇, τ): (∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂τ = M⁻¹),
+    /// from those of the inverse dynamics at q̈ = FD(q, q̇, τ) (Carpentier & Mansard 2018):
+    /// ∂q̈/∂q = −M⁻¹ ∂τ/∂q, ∂q̈/∂q̇ = −M⁻¹ ∂τ/∂q̇. Refuses what
+    /// [`Mechanism::forward_dynamics`] refuses.
+    pub fn forward_dynamics_derivatives(
+        &self,
+        model: Model,
+        q: &Vector3<f64>,
+        qd: &Vector3<f64>,
+        tau: &Vector3<f64>,
+    ) -> Result<DynamicsDerivatives, Error> {
+        self.run(&ForwardDynamicsDerivatives(model), [*q, *qd, *tau]).map(|o| (mat(&o), mat(&o[9..]), mat(&o[18..])))
+    }
+
+    /// The derivatives of the end effector's motion (x, ẋ, ẍ) at (q, q̇, q̈), for task-space
+    /// costs. Refuses what [`Mechanism::forward_kinematics_motion`] refuses.
+    pub fn kinematics_derivatives(
+        &self,
+        q: &Vector3<f64>,
+        qd: &Vector3<f64>,
+        qdd: &Vector3<f64>,
+    ) -> Result<KinematicsDerivatives, Error> {
+        self.run(&KinematicsDerivativesKernel, [*q, *qd, *qdd]).map(|o| KinematicsDerivatives {
+            dx_dq: mat(&o),
+            dxd_dq: mat(&o[9..]),
+            dxd_dqd: mat(&o[18..]),
+            dxdd_dq: mat(&o[27..]),
+            dxdd_dqd: mat(&o[36..]),
+            dxdd_dqdd: mat(&o[45..]),
+        })
     }
 }

@@ -3,6 +3,7 @@
 
 use nalgebra::Vector3;
 
+use super::derivatives::Tangent;
 use super::Forces;
 use crate::kinematics::{Configuration, Motion};
 use crate::lanes::Lane;
@@ -41,4 +42,53 @@ pub(crate) fn add_rotational_inertia<S: Lane>(
     f.kq[2] += i_ac * qdd[2] - m.td.dot(&f_df);
     f.fx += f_ce + f_df;
     f.fx[1] += S::splat(p.I_par()) * theta_dd * inv_s;
+}
+
+/// The directional derivative of [`add_rotational_inertia`] along the tangent `t` (q̈
+/// fixed), added to `df` (the product rule on the terms above; a change there must be
+/// mirrored here), skipping the terms that do not move along `t`.
+#[inline(always)]
+pub(crate) fn add_rotational_inertia_tangent<S: Lane>(
+    p: &Params,
+    c: &Configuration<S>,
+    m: &Motion<S>,
+    t: &Tangent<S>,
+    df: &mut Forces<S>,
+) {
+    let inv_a22 = 1.0 / (p.a2() * p.a2());
+    let (two, k22) = (S::splat(2.0), S::splat(inv_a22));
+    let (x2, s, xd2, dxd2) = (c.x[1], c.s, m.xd[1], t.xd[1]);
+    let inv_s = S::splat(1.0) / s;
+    // θ̈_H = num/s, num = ẍ2 + x2 ẋ2²/s²; the force on x2 is I_par θ̈_H/s
+    let num = m.xdd[1] + x2 * xd2 * xd2 * inv_s * inv_s;
+    let theta_dd = num * inv_s;
+    let d_num = t.xdd[1] + x2 * two * xd2 * dxd2 * inv_s * inv_s;
+    let mut d_force = d_num * inv_s * inv_s;
+
+    let i_ce = S::splat(p.I_CE() * inv_a22);
+    let distal = |r: &Vector3<S>, rd: Vector3<S>, rdd: Vector3<S>| (rdd + r * (rd.dot(&rd) * k22)) * i_ce;
+    let (vc, vd) = (m.xd - m.cd, m.xd - m.dd);
+    // δ of (r̈ + r |ṙ|²/a2²) I_CE/a2², without the δr term
+    let d_distal = |r: &Vector3<S>, rd: &Vector3<S>, drd: Vector3<S>, drdd: Vector3<S>| {
+        (drdd + r * (two * rd.dot(&drd) * k22)) * i_ce
+    };
+    let mut df_ce = d_distal(&c.u, &vc, t.xd - t.cd, t.xdd - t.cdd);
+    let mut df_df = d_distal(&c.w, &vd, t.xd - t.dd, t.xdd - t.ddd);
+    if t.moves() {
+        let (dx2, d_inv_s) = (t.x[1], -inv_s * inv_s * t.s);
+        let d_num = dx2 * xd2 * xd2 * inv_s * inv_s + x2 * xd2 * xd2 * two * inv_s * d_inv_s;
+        d_force += (d_num * inv_s + num * d_inv_s) * inv_s + theta_dd * d_inv_s;
+        df_ce += t.u * (vc.dot(&vc) * k22 * i_ce);
+        df_df += t.w * (vd.dot(&vd) * k22 * i_ce);
+    }
+    df.kq[1] -= m.tc.dot(&df_ce);
+    df.kq[2] -= m.td.dot(&df_df);
+    if t.along_c() {
+        df.kq[1] -= t.tc.dot(&distal(&c.u, vc, m.xdd - m.cdd));
+    }
+    if t.along_d() {
+        df.kq[2] -= t.td.dot(&distal(&c.w, vd, m.xdd - m.ddd));
+    }
+    df.fx += df_ce + df_df;
+    df.fx[1] += S::splat(p.I_par()) * d_force;
 }

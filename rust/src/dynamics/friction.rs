@@ -35,4 +35,23 @@ impl Friction {
         let coulomb = |v: S| if self.v_eps > 0.0 { (v / S::splat(self.v_eps)).tanh() } else { v.sign() };
         Vector3::from_fn(|i, _| S::splat(self.fv[i]) * qd[i] + S::splat(self.fc[i]) * coulomb(qd[i]))
     }
+
+    /// ∂τ_f,i/∂q̇_i (τ_f,i depends on q̇_i only): fv + fc·(1 − tanh²(q̇/v_eps))/v_eps, or fv
+    /// for the exact sign law, whose derivative is zero away from q̇_i = 0 and undefined at
+    /// q̇_i = 0, where it is taken as zero.
+    #[inline(always)]
+    pub(crate) fn derivative<S: Lane>(&self, qd: &Vector3<S>) -> Vector3<S> {
+        if !self.on {
+            return Vector3::zeros();
+        }
+        Vector3::from_fn(|i, _| {
+            let fv = S::splat(self.fv[i]);
+            if self.v_eps > 0.0 {
+                let t = (qd[i] / S::splat(self.v_eps)).tanh();
+                fv + S::splat(self.fc[i] / self.v_eps) * (S::splat(1.0) - t * t)
+            } else {
+                fv
+            }
+        })
+    }
 }

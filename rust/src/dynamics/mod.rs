@@ -10,6 +10,7 @@
 //! ([`crate::lanes::Lane`]) and takes a [`Configuration`] that the caller has checked
 //! ([`crate::Mechanism`] does). The checked, public entry points are `Mechanism`'s methods.
 
+pub(crate) mod derivatives;
 mod distributed;
 mod friction;
 mod lumped;
@@ -19,7 +20,7 @@ use core::str::FromStr;
 
 use nalgebra::{Matrix3, Vector3};
 
-use crate::kinematics::Configuration;
+use crate::kinematics::{axis, Configuration, Motion};
 use crate::lanes::Lane;
 use crate::params::Params;
 
@@ -124,13 +125,27 @@ fn without_friction<S: Lane>(
     qdd: &Vector3<S>,
     g: f64,
 ) -> Vector3<S> {
+    let m = c.motion(&k.params, qd, qdd);
+    forces_to_tau(c, &forces(k, model, c, &m, qd, qdd, g))
+}
+
+/// K_q and F_x of the motion `m` of (q̇, q̈), with gravity `g`.
+#[inline(always)]
+fn forces<S: Lane>(
+    k: &Coefficients,
+    model: Model,
+    c: &Configuration<S>,
+    m: &Motion<S>,
+    qd: &Vector3<S>,
+    qdd: &Vector3<S>,
+    g: f64,
+) -> Forces<S> {
     let p = &k.params;
-    let m = c.motion(p, qd, qdd);
-    let mut f = lumped::forces(p, &k.sums, c, &m, qd, qdd, g);
+    let mut f = lumped::forces(p, &k.sums, c, m, qd, qdd, g);
     if model == Model::Distributed {
-        distributed::add_rotational_inertia(p, c, &m, qdd, &mut f);
+        distributed::add_rotational_inertia(p, c, m, qdd, &mut f);
     }
-    forces_to_tau(c, &f)
+    f
 }
 
 /// Appendix f1–f3 assembled: τ = K_q + J_xqᵀ·F_x.
@@ -152,14 +167,33 @@ pub(crate) fn bias_forces<S: Lane>(
 }
 
 /// Joint-space mass matrix M(q): column j is τ(q, 0, e_j) without gravity (τ is linear in
-/// q̈; leaving gravity out rather than subtracting it keeps M exact for any g).
+/// q̈; leaving gravity out rather than subtracting it keeps M exact for any g), the forces of
+/// the motion of (q̇, q̈) = (0, e_j): ẋ = Ċ = Ḋ = 0, ẍ = J_xq e_j, C̈ = ∂C/∂q2 (j = 2),
+/// D̈ = ∂D/∂q3 (j = 3).
 /// Symmetric positive definite away from singularities when every body has mass.
 #[inline(always)]
 pub(crate) fn mass_matrix<S: Lane>(k: &Coefficients, model: Model, c: &Configuration<S>) -> Matrix3<S> {
+    let jxq = c.jxq();
+    let [tc, _, td, _] = c.elbow_derivatives(&k.params);
+    let column = |j: usize| mass_matrix_column(k, model, c, &jxq, (tc, td), j);
+    Matrix3::from_columns(&[column(0), column(1), column(2)])
+}
+
+/// Column j of M(q), given J_xq, ∂C/∂q2 and ∂D/∂q3.
+#[inline(always)]
+fn mass_matrix_column<S: Lane>(
+    k: &Coefficients,
+    model: Model,
+    c: &Configuration<S>,
+    jxq: &Matrix3<S>,
+    (tc, td): (Vector3<S>, Vector3<S>),
+    j: usize,
+) -> Vector3<S> {
     let z = Vector3::zeros();
-    let unit = |j: usize| Vector3::from_fn(|i, _| S::splat(if i == j { 1.0 } else { 0.0 }));
-    let columns = [0, 1, 2].map(|j| without_friction(k, model, c, &z, &unit(j), 0.0));
-    Matrix3::from_columns(&columns)
+    let only = |v: Vector3<S>, i: usize| if i == j { v } else { z };
+    let xdd = jxq.column(j).into_owned();
+    let m = Motion { xd: z, xdd, tc, td, cd: z, dd: z, cdd: only(tc, 1), ddd: only(td, 2) };
+    forces_to_tau(c, &forces(k, model, c, &m, &z, &axis(j, S::splat(1.0)), 0.0))
 }
 
 /// The Cholesky factor L of a symmetric 3×3 matrix (lower triangle read), M = L·Lᵀ, and the

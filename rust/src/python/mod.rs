@@ -8,6 +8,7 @@
 
 mod control;
 mod convert;
+mod derivatives;
 mod mechanism;
 mod params;
 mod task_space;
