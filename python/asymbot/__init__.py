@@ -1,11 +1,12 @@
 """asymbot: kinematics and inverse dynamics of the 2RSS+PPaP asymmetric parallel robot.
 
 The compiled core is ``asymbot_rs``; this package adds parameters, the pure-numpy reference
-(``asymbot.reference``), trajectories, validation, plots and the ``asymbot`` command.
+(``asymbot.reference``), trajectories, minimum-effort moves (``asymbot.optimize``), validation,
+plots and the ``asymbot`` command.
 """
 
 # the submodules that import neither matplotlib nor pinocchio at import time
-from . import control, limits, paper, reference, trajectories, validate, workspace
+from . import control, limits, optimize, paper, reference, trajectories, validate, workspace
 from .errors import AsymbotError, ParameterError, SingularityError, WorkspaceError
 from .mechanism import Mechanism
 from .params import Params
@@ -14,6 +15,7 @@ __all__ = [
     "AsymbotError",
     "control",
     "limits",
+    "optimize",
     "paper",
     "reference",
     "trajectories",

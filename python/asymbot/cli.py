@@ -14,6 +14,7 @@ SUBCOMMANDS = (
     "asymbot.commands.validate",
     "asymbot.commands.reproduce",
     "asymbot.commands.control",
+    "asymbot.commands.min_effort",
 )
 
 
