@@ -1,24 +1,50 @@
 """asymbot: kinematics and inverse dynamics of the 2RSS+PPaP asymmetric parallel robot.
 
 The compiled core is ``asymbot_rs``; this package adds parameters, the pure-numpy reference
-(``asymbot.reference``), trajectories, minimum-effort moves (``asymbot.optimize``), validation,
-plots and the ``asymbot`` command.
+(``asymbot.reference``), trajectories, time-optimal planning (``asymbot.paths``,
+``asymbot.plan``), minimum-effort moves (``asymbot.optimize``), validation, plots and the
+``asymbot`` command.
+
+The conventions (frame, units, working mode, Table 1) are in ``docs/conventions.md``, the
+paper's misprints and what asymbot uses instead in ``docs/errata.md``, the timings in
+``docs/performance.md``, the time-optimal planner in ``docs/planning.md``, the robot for
+MuJoCo, Pinocchio and ROS (``asymbot.export``) and in motion (``asymbot.animation``) in
+``docs/export.md``.
 """
 
 # the submodules that import neither matplotlib nor pinocchio at import time
-from . import control, limits, optimize, paper, reference, trajectories, validate, workspace
+from . import (
+    animation,
+    control,
+    export,
+    limits,
+    optimize,
+    paper,
+    paths,
+    plan,
+    reference,
+    trajectories,
+    trajectory_csv,
+    validate,
+    workspace,
+)
 from .errors import AsymbotError, ParameterError, SingularityError, WorkspaceError
 from .mechanism import Mechanism
 from .params import Params
 
 __all__ = [
     "AsymbotError",
+    "animation",
     "control",
+    "export",
     "limits",
     "optimize",
     "paper",
+    "paths",
+    "plan",
     "reference",
     "trajectories",
+    "trajectory_csv",
     "validate",
     "workspace",
     "Mechanism",

@@ -33,6 +33,8 @@ pub mod lanes;
 mod mechanism;
 pub mod paper;
 pub mod params;
+#[cfg(feature = "std")]
+pub mod plan;
 #[cfg(feature = "python")]
 mod python;
 
@@ -43,8 +45,8 @@ pub struct ReadmeDoctests;
 
 pub use batch::OnError;
 pub use dynamics::{Model, ParseModelError};
-pub use error::{BatchError, Error, ErrorCode, Limb, Singularity};
-pub use kinematics::Assembly;
+pub use error::{BatchError, Error, ErrorCode, Input, Limb, Singularity};
+pub use kinematics::{Assembly, Branch, Elbow};
 pub use mechanism::{DynamicsDerivatives, KinematicsDerivatives, Mechanism};
 /// The linear-algebra crate of the API's vectors and matrices, re-exported so that users need
 /// not match its version.
