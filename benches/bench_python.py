@@ -1,5 +1,6 @@
-"""Python-side benchmarks: per-sample cost of the compiled core, the numpy reference and
-Pinocchio, as a table of medians and ratios measured in one run.
+"""Python-side benchmarks: per-sample cost of the compiled core (inverse dynamics and its
+derivatives), the numpy reference and Pinocchio (RNEA and its derivatives on the cut tree), as a
+table of medians and ratios measured in one run.
 
     python benches/bench_python.py [--quick]
 
@@ -108,6 +109,9 @@ def main() -> None:
              ("scalar inverse_dynamics, lumped", t_scalar),
              ("scalar inverse_dynamics, distributed", t_scalar_d)]
 
+    t_scalar_dd = median_time(lambda: m.inverse_dynamics_derivatives(q1, qd1, qdd1), 20000, rep)
+    rows.append(("scalar inverse_dynamics_derivatives, lumped", t_scalar_dd))
+
     batched = {}
     for n in (1000, 100_000, 1_000_000):
         q, qd, qdd = sim2(n)
@@ -115,13 +119,21 @@ def main() -> None:
             t = median_time(lambda: m.inverse_dynamics(q, qd, qdd, model=model), 1, rep) / n
             batched[(n, model)] = t
             rows.append((f"batched inverse_dynamics, {model}, N = {n:.0e}", t))
+            if n == 100_000:
+                continue
+            # all the derivatives (τ's and, with q̈ read as torques, q̈'s), in the same run
+            for name in ("inverse_dynamics_derivatives", "forward_dynamics_derivatives"):
+                fn = getattr(m, name)
+                t = median_time(lambda: fn(q, qd, qdd, model=model), 1, rep) / n
+                batched[(n, model, name)] = t
+                rows.append((f"batched {name}, {model}, N = {n:.0e}", t))
 
     q, qd, qdd = sim2(100_000)
     t_ref = median_time(lambda: reference.inverse_dynamics(p, q, qd, qdd), 1, rep) / 100_000
     t_ref_d = median_time(lambda: reference.inverse_dynamics(p, q, qd, qdd, model="distributed"), 1, rep) / 100_000
     rows += [("numpy reference, lumped, N = 1e5", t_ref), ("numpy reference, distributed, N = 1e5", t_ref_d)]
 
-    t_rnea = None
+    t_rnea = t_rnea_dd = None
     try:
         from asymbot import validate
 
@@ -129,7 +141,9 @@ def main() -> None:
         tq, tv, ta, _ = pm.solve_state(q[500], qd[500], qdd[500])
         model, data = pm.models["lumped"], pm.datas["lumped"]
         t_rnea = median_time(lambda: pm.pin.rnea(model, data, tq, tv, ta), 5000, rep)
+        t_rnea_dd = median_time(lambda: pm.pin.computeRNEADerivatives(model, data, tq, tv, ta), 5000, rep)
         rows.append(("Pinocchio RNEA on the open tree (one call)", t_rnea))
+        rows.append((f"Pinocchio computeRNEADerivatives on the open tree (one call, nv = {model.nv})", t_rnea_dd))
     except ImportError:
         pass
     try:
@@ -164,6 +178,18 @@ def main() -> None:
     print(f"| numpy reference / batched core (lumped, N = 1e5 vs 1e6) | {t_ref / lumped_1e6:.1f} |")
     if t_rnea is not None:
         print(f"| one Pinocchio RNEA call / batched core sample (N = 1e6) | {t_rnea / lumped_1e6:.0f} |")
+    for model in ("lumped", "distributed"):
+        for n in (1000, 1_000_000):
+            for name in ("inverse_dynamics_derivatives", "forward_dynamics_derivatives"):
+                print(f"| batched {name} / batched inverse_dynamics, {model}, N = {n:.0e} | "
+                      f"{batched[(n, model, name)] / batched[(n, model)]:.2f} |")
+    if t_rnea_dd is not None:
+        dd_1e6 = batched[(1_000_000, "lumped", "inverse_dynamics_derivatives")]
+        print(f"| one Pinocchio computeRNEADerivatives call / one RNEA call | {t_rnea_dd / t_rnea:.1f} |")
+        print(f"| one Pinocchio computeRNEADerivatives call / batched derivatives sample (lumped, N = 1e6) | "
+              f"{t_rnea_dd / dd_1e6:.0f} |")
+        print(f"| one Pinocchio computeRNEADerivatives call / scalar inverse_dynamics_derivatives call | "
+              f"{t_rnea_dd / t_scalar_dd:.1f} |")
     print(f"| parallel speed-up at N = 1e6 (1 thread / all) | {one / two:.2f} |")
     if not args.quick:
         mem = json.loads(in_child(["--child", "memory", "10000000"]))

@@ -42,12 +42,14 @@ def random_params(rng: np.random.Generator, sign_law: bool = False) -> asymbot.P
 
 
 def random_states(rng: np.random.Generator, m: asymbot.Mechanism, n: int) -> tuple[np.ndarray, ...]:
-    """n states (q, qd, qdd, tau) inside the workspace and away from its singularities."""
+    """n states (q, qd, qdd, tau) inside the workspace and away from its singularities: nearer
+    (det Jx / a2² = 0.06) the two formulations' τ themselves differ by 7e-13, and their
+    derivatives by 1.2e-12, the conditioning of the kinematics."""
     q = np.empty((0, 3))
     while len(q) < n:
         cand = np.column_stack([rng.uniform(-0.08, 0.08, 4 * n), rng.uniform(0.3, 1.3, (4 * n, 2))])
         margins, ok, _ = m.margins(cand, errors="mask")
-        keep = ok & (margins[:, 0] > 0.05) & (margins[:, 3] > 0.1)
+        keep = ok & (margins[:, 0] > 0.1) & (margins[:, 3] > 0.2)
         q = np.vstack([q, cand[keep]])
     q = q[:n]
     qd, qdd, tau = rng.uniform(-3, 3, (n, 3)), rng.uniform(-30, 30, (n, 3)), rng.uniform(-5, 5, (n, 3))
@@ -91,10 +93,16 @@ def complex_step(f: Callable[..., np.ndarray], args: tuple[np.ndarray, ...], k: 
     return np.stack(cols, axis=-1)
 
 
-def central(f: Callable[..., np.ndarray], args: tuple[np.ndarray, ...], k: int, h: float = 1e-5) -> np.ndarray:
-    """∂f/∂args[k] by fourth-order central differences of step h, (8 (f(x + h) − f(x − h)) −
-    (f(x + 2h) − f(x − 2h))) / 12h: near the singularity margins the second-order ones' h²
-    truncation error and 1/h round-off leave no step below 1e-7 for every sample."""
+#: central-difference steps of q, q̇ and the third input (q̈ or τ, in which the outputs are linear)
+STEPS = (1e-5, 1e-4, 1e-2)
+
+
+def central(f: Callable[..., np.ndarray], args: tuple[np.ndarray, ...], k: int) -> np.ndarray:
+    """∂f/∂args[k] by fourth-order central differences of step h = STEPS[k],
+    (8 (f(x + h) − f(x − h)) − (f(x + 2h) − f(x − 2h))) / 12h: near the singularity margins the
+    second-order ones' h² truncation error and 1/h round-off leave no step that agrees to 1e-7
+    for every sample."""
+    h = STEPS[k]
     cols = []
     for j in range(3):
         def at(step: float, j: int = j) -> np.ndarray:

@@ -22,3 +22,6 @@ def test_readme_python_example_runs() -> None:
     # the time-optimal Adept cycle and its numbers as the text gives them
     assert round(scope["best"].duration, 4) == 0.4231 and round(60 / scope["best"].duration, 1) == 141.8
     assert round(scope["smooth"].duration, 4) == 0.4429 and round(100 * scope["smooth"].gap, 1) == 4.7
+    # the minimum-effort move: the saving the text gives, within the limits
+    least = scope["least"]
+    assert round(100 * least.saved, 1) == 27.2 and (least.move.peak <= np.array([6.0, 2.5, 2.5]) * (1 + 1e-6)).all()

@@ -7,7 +7,8 @@ The compiled core is ``asymbot_rs``; this package adds parameters, the pure-nump
 
 The conventions (frame, units, working mode, Table 1) are in ``docs/conventions.md``, the
 paper's misprints and what asymbot uses instead in ``docs/errata.md``, the timings in
-``docs/performance.md``, the time-optimal planner in ``docs/planning.md``, the robot for
+``docs/performance.md``, the time-optimal planner in ``docs/planning.md``, the exact
+derivatives of the dynamics and the minimum-effort moves in ``docs/derivatives.md``, the robot for
 MuJoCo, Pinocchio and ROS (``asymbot.export``) and in motion (``asymbot.animation``) in
 ``docs/export.md``.
 """

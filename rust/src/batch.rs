@@ -57,9 +57,15 @@ pub fn map_rows<const NI: usize, const W: usize, F>(
 where
     F: Fn([Vector3<f64>; NI]) -> Result<[f64; W], Error> + Sync,
 {
-    drive::<NI, W, 1, 1, _, _>(inputs, [out], &[W], None, OnError::Raise, |_, _, _| false, |i| {
-        f(inputs.map(|a| row(a, i)))
-    })
+    drive::<NI, W, 1, 1, _, _>(
+        inputs,
+        [out],
+        &[W],
+        None,
+        OnError::Raise,
+        |_, _, _| false,
+        |i| f(inputs.map(|a| row(a, i))),
+    )
     .map(|_| ())
 }
 

@@ -379,12 +379,7 @@ impl<S: Lane> Configuration<S> {
     /// result with [`Configuration::check`] (lane by lane for several samples).
     #[inline(always)]
     pub fn compute(p: &Params, q: &Vector3<S>) -> (Self, Fk<S>) {
-        Self::compute_from_trig(p, q, q[1].sin_cos(), q[2].sin_cos())
-    }
-
-    /// [`Configuration::compute`] given the sines and cosines of q2 and q3.
-    #[inline(always)]
-    pub(crate) fn compute_from_trig(p: &Params, q: &Vector3<S>, sc2: (S, S), sc3: (S, S)) -> (Self, Fk<S>) {
+        let (sc2, sc3) = (q[1].sin_cos(), q[2].sin_cos());
         let (x, fk) = fk_raw(p, q[0], sc2, sc3);
         (Self::from_trig(p, q, &x, sc2, sc3), fk)
     }

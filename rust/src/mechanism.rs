@@ -199,12 +199,9 @@ impl Kernel<3, 3> for JointAccelerations {
     const QUANTITY: &'static str = "qdd";
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 3] {
         let (qd, xdd) = (&a[1], &a[2]);
-        let (z, a1) = (S::zero(), S::splat(k.params().a1()));
-        let ((s2, c2), (s3, c3)) = (c.sc2, c.sc3);
+        let [cp, cpp, dp, dpp] = c.elbow_derivatives(k.params());
         let xd = c.jx_solve(&c.jq.component_mul(qd));
-        let (vc, vd) =
-            (xd - Vector3::new(z, a1 * s2, a1 * c2) * qd[1], xd - Vector3::new(z, -a1 * s3, a1 * c3) * qd[2]);
-        let (cpp, dpp) = (Vector3::new(z, a1 * c2, -a1 * s2), Vector3::new(z, -a1 * c3, -a1 * s3));
+        let (vc, vd) = (xd - cp * qd[1], xd - dp * qd[2]);
         [
             xdd[0],
             (c.u.dot(xdd) + vc.dot(&vc) - c.u.dot(&cpp) * qd[1] * qd[1]) / c.jq[1],

@@ -10,7 +10,7 @@
 //! ([`crate::lanes::Lane`]) and takes a [`Configuration`] that the caller has checked
 //! ([`crate::Mechanism`] does). The checked, public entry points are `Mechanism`'s methods.
 
-pub(crate) mod derivatives;
+pub mod derivatives;
 mod distributed;
 mod friction;
 mod lumped;
