@@ -35,8 +35,8 @@ class Mechanism(asymbot_rs.Mechanism):
     ``joint_rates``, ``joint_accelerations``, ``inverse_dynamics``, ``mass_matrix``,
     ``bias_forces``, ``dynamics_terms``, ``gravity_forces``, ``forward_dynamics``,
     ``simulate``, and the exact derivatives ``inverse_dynamics_derivatives``,
-    ``forward_dynamics_derivatives`` and ``kinematics_derivatives``. A Mechanism pickles (to itself, with its ``Params``), copies, and compares
-    equal to one built from equal values.
+    ``forward_dynamics_derivatives`` and ``kinematics_derivatives``. A Mechanism pickles (to
+    itself, with its ``Params``), copies, and compares equal to one built from equal values.
     """
 
     __slots__ = ("_params",)
