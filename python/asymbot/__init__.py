@@ -10,13 +10,14 @@ paper's misprints and what asymbot uses instead in ``docs/errata.md``, the timin
 ``docs/performance.md``, the time-optimal planner in ``docs/planning.md``, the exact
 derivatives of the dynamics and the minimum-effort moves in ``docs/derivatives.md``, the robot for
 MuJoCo, Pinocchio and ROS (``asymbot.export``) and in motion (``asymbot.animation``) in
-``docs/export.md``.
+``docs/export.md``, the design exploration (``asymbot.design``) in ``docs/design.md``.
 """
 
 # the submodules that import neither matplotlib nor pinocchio at import time
 from . import (
     animation,
     control,
+    design,
     export,
     limits,
     optimize,
@@ -37,6 +38,7 @@ __all__ = [
     "AsymbotError",
     "animation",
     "control",
+    "design",
     "export",
     "limits",
     "optimize",

@@ -19,6 +19,7 @@ SUBCOMMANDS = (
     "asymbot.commands.animate",
     "asymbot.commands.plan",
     "asymbot.commands.min_effort",
+    "asymbot.commands.design",
 )
 
 
