@@ -41,6 +41,7 @@ proptest! {
             if let Ok(a) = m.forward_dynamics(model, &q, &qd, &qdd) { prop_assert!(finite3(&a)); }
             if let Ok(g) = m.gravity_forces(model, &q) { prop_assert!(finite3(&g)); }
             if let Ok((mm, h)) = m.dynamics_terms(model, &q, &qd) { prop_assert!(mm.iter().all(|c| c.is_finite()) && finite3(&h)); }
+            if let Ok(y) = m.regressor(model, &q, &qd, &qdd) { prop_assert!(y.iter().all(|c| c.is_finite())); }
         }
     }
 

@@ -60,7 +60,8 @@ fn scalar_calls_do_not_allocate() {
             let a = m.forward_dynamics(model, &q, &qd, &tau).unwrap();
             let (dq, dqd, dqdd) = m.inverse_dynamics_derivatives(model, &q, &qd, &qdd).unwrap();
             let (fq, fqd, ftau) = m.forward_dynamics_derivatives(model, &q, &qd, &tau).unwrap();
-            acc += tau.sum() + mm.trace() + h.sum() + a.sum();
+            let y = m.regressor(model, &q, &qd, &qdd).unwrap();
+            acc += tau.sum() + mm.trace() + h.sum() + a.sum() + y.sum();
             acc += dq.trace() + dqd.trace() + dqdd.trace() + fq.trace() + fqd.trace() + ftau.trace();
         }
         // errors are values too: no allocation on the failure path either
@@ -100,7 +101,7 @@ fn small_batches_allocate_nothing_either() {
     let m = Mechanism::new(Params::paper());
     let q: Vec<f64> = (0..300).map(|i| if i % 3 == 0 { 0.0 } else { 0.8 }).collect();
     let (qd, qdd) = (vec![0.1; 300], vec![0.2; 300]);
-    let (mut tau, mut codes) = (vec![0.0f64; 300], vec![0u8; 100]);
+    let (mut tau, mut codes, mut y) = (vec![0.0f64; 300], vec![0u8; 100], vec![0.0f64; 4800]);
     let before = allocations();
     m.inverse_dynamics_batch(Model::Distributed, [&q, &qd, &qdd], &mut tau, OnError::Raise).unwrap();
     m.inverse_dynamics_batch(Model::Distributed, [&q, &qd, &qdd], &mut tau, OnError::Mask(&mut codes)).unwrap();
@@ -108,6 +109,7 @@ fn small_batches_allocate_nothing_either() {
     let [a, b, c] = &mut d;
     m.inverse_dynamics_derivatives_batch(Model::Distributed, [&q, &qd, &qdd], [a, b, c], OnError::Raise).unwrap();
     m.forward_dynamics_derivatives_batch(Model::Lumped, [&q, &qd, &qdd], [a, b, c], OnError::Raise).unwrap();
+    m.regressor_batch(Model::Distributed, [&q, &qd, &qdd], &mut y, OnError::Raise).unwrap();
     assert_eq!(allocations() - before, 0);
     assert!(tau.iter().all(|t| t.is_finite()));
 }

@@ -20,6 +20,8 @@ SUBCOMMANDS = (
     "asymbot.commands.plan",
     "asymbot.commands.min_effort",
     "asymbot.commands.design",
+    "asymbot.commands.excite",
+    "asymbot.commands.identify",
 )
 
 

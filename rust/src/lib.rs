@@ -47,7 +47,7 @@ pub use batch::OnError;
 pub use dynamics::{Model, ParseModelError};
 pub use error::{BatchError, Error, ErrorCode, Input, Limb, Singularity};
 pub use kinematics::{Assembly, Branch, Elbow};
-pub use mechanism::{DynamicsDerivatives, KinematicsDerivatives, Mechanism};
+pub use mechanism::{DynamicsDerivatives, KinematicsDerivatives, Mechanism, Regressor};
 /// The linear-algebra crate of the API's vectors and matrices, re-exported so that users need
 /// not match its version.
 pub use nalgebra;

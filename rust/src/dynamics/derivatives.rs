@@ -10,8 +10,9 @@
 //!   u·δẋ = u·δĊ − δu·(ẋ − Ċ) (and w, D likewise), δẋ1 = δq̇1;
 //! - acceleration: eq. 1 differentiated twice, u·(ẍ − C̈) + |ẋ − Ċ|² = 0:
 //!   u·δẍ = u·δC̈ − δu·(ẍ − C̈) − 2 (ẋ − Ċ)·(δẋ − δĊ), δẍ1 = δq̈1;
-//! - forces: the product rule on K_q and F_x (`lumped::tangent`,
-//!   `distributed::add_rotational_inertia_tangent`, next to the terms they differentiate);
+//! - forces: the product rule on the models' bases, term by term (`lumped::tangent` and
+//!   `distributed::tangent`, beside the bases they differentiate), contracted with the same
+//!   parameter sums;
 //! - τ = K_q + Jq z with Jxᵀ z = F_x: δτ = δK_q + δJq z + Jq Jx⁻ᵀ (δF_x − δu z2 − δw z3).
 //!
 //! ∂τ/∂q̈ is M(q) (τ is linear in q̈), ∂τ/∂q̇ adds the friction's diagonal. The forward
@@ -31,7 +32,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::{bias_forces, cholesky, distributed, forces, lumped, mass_matrix, Coefficients, Model};
+use super::{bias_forces, cholesky, distributed, forces, lumped, mass_matrix, Coefficients, Contract, Forces, Model};
 use crate::kinematics::{Configuration, Motion};
 use crate::lanes::Lane;
 use crate::params::Params;
@@ -248,10 +249,12 @@ impl<S: Lane> Columns<'_, S> {
     fn tau(&self, t: &Tangent<S>) -> Vector3<S> {
         let (k, c, z) = (self.k, self.c, self.z);
         let p = &k.params;
-        let mut df = lumped::tangent(p, &k.sums, c, &self.pt.m, self.qd, self.qdd, p.g(), t);
+        let mut sum = Contract { sums: &k.sums, f: Forces::neutral() };
+        lumped::tangent(p, c, &self.pt.m, self.qd, self.qdd, p.g(), t, &mut sum);
         if self.model == Model::Distributed {
-            distributed::add_rotational_inertia_tangent(p, c, &self.pt.m, t, &mut df);
+            distributed::tangent(p, c, &self.pt.m, t, &mut sum);
         }
+        let df = sum.f;
         if t.moves() {
             // δ(Jx⁻ᵀ F_x) = Jx⁻ᵀ (δF_x − δJxᵀ z), δJxᵀ z = δu z2 + δw z3 (the first row of Jx
             // is constant)

@@ -1,15 +1,22 @@
 //! Distributed-mass model (section 3.2): the bars' rotational inertia about their centres,
-//! added to the lumped K_q and F_x.
+//! added to the lumped K_q and F_x, per unit of each inertia.
 
 use nalgebra::Vector3;
 
 use super::derivatives::Tangent;
-use super::Forces;
+use super::{Sink, Sum};
 use crate::kinematics::{Configuration, Motion};
 use crate::lanes::Lane;
-use crate::params::Params;
+use crate::params::{pi, Params};
 
-/// Adds the rotational-inertia terms of section 3.2.
+/// Each proximal bar's inertia I_AC.
+pub(super) const I_AC: Sum = Sum { id: 8, terms: &[(pi::I_AC, 1.0)] };
+/// Each distal bar's transverse inertia I_CE.
+pub(super) const I_CE: Sum = Sum { id: 9, terms: &[(pi::I_CE, 1.0)] };
+/// The parallelogram's inertia I_par.
+pub(super) const I_PAR: Sum = Sum { id: 10, terms: &[(pi::I_PAR, 1.0)] };
+
+/// The rotational-inertia terms of section 3.2, per unit of I_AC, I_CE and I_par.
 ///
 /// - AC, BD: I_AC·q̈2 and I_AC·q̈3 on q2, q3.
 /// - parallelogram: I_par·θ̈_H·∂θ_H/∂x2 on x2, with x2 = −a5 cos θ_H, s = a5 sin θ_H, so
@@ -20,75 +27,77 @@ use crate::params::Params;
 ///   where r̈⊥ = r̈ − r (r·r̈)/a2² = r̈ + r |ṙ|²/a2² is r̈ without its component along the bar.
 ///   ∂r/∂q = J_xq − ∂C/∂q, so the force goes to F_x and, with a minus sign, to K2 (K3 for DF).
 #[inline(always)]
-pub(crate) fn add_rotational_inertia<S: Lane>(
+pub(crate) fn basis<S: Lane>(
     p: &Params,
     c: &Configuration<S>,
     m: &Motion<S>,
     qdd: &Vector3<S>,
-    f: &mut Forces<S>,
+    sink: &mut impl Sink<S>,
 ) {
-    let inv_a22 = 1.0 / (p.a2() * p.a2());
+    let inv_a22 = S::splat(1.0 / (p.a2() * p.a2()));
     let (x2, s) = (c.x[1], c.s);
     let xd2 = m.xd[1];
     let inv_s = S::splat(1.0) / s;
     let theta_dd = (m.xdd[1] + x2 * xd2 * xd2 * inv_s * inv_s) * inv_s;
 
-    let (i_ce, i_ac) = (S::splat(p.I_CE() * inv_a22), S::splat(p.I_AC()));
-    let distal = |r: &Vector3<S>, rd: Vector3<S>, rdd: Vector3<S>| (rdd + r * (rd.dot(&rd) * S::splat(inv_a22))) * i_ce;
+    let distal = |r: &Vector3<S>, rd: Vector3<S>, rdd: Vector3<S>| (rdd + r * (rd.dot(&rd) * inv_a22)) * inv_a22;
     let f_ce = distal(&c.u, m.xd - m.cd, m.xdd - m.cdd);
     let f_df = distal(&c.w, m.xd - m.dd, m.xdd - m.ddd);
 
-    f.kq[1] += i_ac * qdd[1] - m.tc.dot(&f_ce);
-    f.kq[2] += i_ac * qdd[2] - m.td.dot(&f_df);
-    f.fx += f_ce + f_df;
-    f.fx[1] += S::splat(p.I_par()) * theta_dd * inv_s;
+    sink.kq(&I_AC, 1, 1.0, qdd[1]);
+    sink.kq(&I_AC, 2, 1.0, qdd[2]);
+    sink.kq(&I_CE, 1, 1.0, -m.tc.dot(&f_ce));
+    sink.kq(&I_CE, 2, 1.0, -m.td.dot(&f_df));
+    for i in 0..3 {
+        sink.fx(&I_CE, i, 1.0, f_ce[i] + f_df[i]);
+    }
+    sink.fx(&I_PAR, 1, 1.0, theta_dd * inv_s);
 }
 
-/// The directional derivative of [`add_rotational_inertia`] along the tangent `t` (q̈
-/// fixed), added to `df` (the product rule on the terms above; a change there must be
-/// mirrored here), skipping the terms that do not move along `t`.
+/// The directional derivative of [`basis`] along the tangent `t` (q̈ fixed): the same terms,
+/// each value replaced by its derivative (the product rule; a change above must be mirrored
+/// here), without the terms that do not move along `t` (I_AC's).
 #[inline(always)]
-pub(crate) fn add_rotational_inertia_tangent<S: Lane>(
+pub(crate) fn tangent<S: Lane>(
     p: &Params,
     c: &Configuration<S>,
     m: &Motion<S>,
     t: &Tangent<S>,
-    df: &mut Forces<S>,
+    sink: &mut impl Sink<S>,
 ) {
-    let inv_a22 = 1.0 / (p.a2() * p.a2());
-    let (two, k22) = (S::splat(2.0), S::splat(inv_a22));
+    let (inv_a22, two) = (S::splat(1.0 / (p.a2() * p.a2())), S::splat(2.0));
     let (x2, s, xd2, dxd2) = (c.x[1], c.s, m.xd[1], t.xd[1]);
     let inv_s = S::splat(1.0) / s;
-    // θ̈_H = num/s, num = ẍ2 + x2 ẋ2²/s²; the force on x2 is I_par θ̈_H/s
+    // θ̈_H = num/s, num = ẍ2 + x2 ẋ2²/s²; the term on x2 is θ̈_H/s
     let num = m.xdd[1] + x2 * xd2 * xd2 * inv_s * inv_s;
     let theta_dd = num * inv_s;
-    let d_num = t.xdd[1] + x2 * two * xd2 * dxd2 * inv_s * inv_s;
-    let mut d_force = d_num * inv_s * inv_s;
+    let mut d_par = (t.xdd[1] + x2 * two * xd2 * dxd2 * inv_s * inv_s) * inv_s * inv_s;
 
-    let i_ce = S::splat(p.I_CE() * inv_a22);
-    let distal = |r: &Vector3<S>, rd: Vector3<S>, rdd: Vector3<S>| (rdd + r * (rd.dot(&rd) * k22)) * i_ce;
+    let distal = |r: &Vector3<S>, rd: Vector3<S>, rdd: Vector3<S>| (rdd + r * (rd.dot(&rd) * inv_a22)) * inv_a22;
     let (vc, vd) = (m.xd - m.cd, m.xd - m.dd);
-    // δ of (r̈ + r |ṙ|²/a2²) I_CE/a2², without the δr term
+    // δ of (r̈ + r |ṙ|²/a2²)/a2², without the δr term
     let d_distal = |r: &Vector3<S>, rd: &Vector3<S>, drd: Vector3<S>, drdd: Vector3<S>| {
-        (drdd + r * (two * rd.dot(&drd) * k22)) * i_ce
+        (drdd + r * (two * rd.dot(&drd) * inv_a22)) * inv_a22
     };
     let mut df_ce = d_distal(&c.u, &vc, t.xd - t.cd, t.xdd - t.cdd);
     let mut df_df = d_distal(&c.w, &vd, t.xd - t.dd, t.xdd - t.ddd);
     if t.moves() {
         let (dx2, d_inv_s) = (t.x[1], -inv_s * inv_s * t.s);
         let d_num = dx2 * xd2 * xd2 * inv_s * inv_s + x2 * xd2 * xd2 * two * inv_s * d_inv_s;
-        d_force += (d_num * inv_s + num * d_inv_s) * inv_s + theta_dd * d_inv_s;
-        df_ce += t.u * (vc.dot(&vc) * k22 * i_ce);
-        df_df += t.w * (vd.dot(&vd) * k22 * i_ce);
+        d_par += (d_num * inv_s + num * d_inv_s) * inv_s + theta_dd * d_inv_s;
+        df_ce += t.u * (vc.dot(&vc) * inv_a22 * inv_a22);
+        df_df += t.w * (vd.dot(&vd) * inv_a22 * inv_a22);
     }
-    df.kq[1] -= m.tc.dot(&df_ce);
-    df.kq[2] -= m.td.dot(&df_df);
+    sink.kq(&I_CE, 1, 1.0, -m.tc.dot(&df_ce));
+    sink.kq(&I_CE, 2, 1.0, -m.td.dot(&df_df));
     if t.along_c() {
-        df.kq[1] -= t.tc.dot(&distal(&c.u, vc, m.xdd - m.cdd));
+        sink.kq(&I_CE, 1, 1.0, -t.tc.dot(&distal(&c.u, vc, m.xdd - m.cdd)));
     }
     if t.along_d() {
-        df.kq[2] -= t.td.dot(&distal(&c.w, vd, m.xdd - m.ddd));
+        sink.kq(&I_CE, 2, 1.0, -t.td.dot(&distal(&c.w, vd, m.xdd - m.ddd)));
     }
-    df.fx += df_ce + df_df;
-    df.fx[1] += S::splat(p.I_par()) * d_force;
+    for i in 0..3 {
+        sink.fx(&I_CE, i, 1.0, df_ce[i] + df_df[i]);
+    }
+    sink.fx(&I_PAR, 1, 1.0, d_par);
 }

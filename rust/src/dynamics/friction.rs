@@ -4,8 +4,22 @@
 
 use nalgebra::Vector3;
 
+use super::{Sink, Sum};
 use crate::lanes::Lane;
-use crate::params::Params;
+use crate::params::{pi, Params};
+
+/// fv1..fv3.
+pub(super) const FV: [Sum; 3] = [
+    Sum { id: 11, terms: &[(pi::FV, 1.0)] },
+    Sum { id: 12, terms: &[(pi::FV + 1, 1.0)] },
+    Sum { id: 13, terms: &[(pi::FV + 2, 1.0)] },
+];
+/// fc1..fc3.
+pub(super) const FC: [Sum; 3] = [
+    Sum { id: 14, terms: &[(pi::FC, 1.0)] },
+    Sum { id: 15, terms: &[(pi::FC + 1, 1.0)] },
+    Sum { id: 16, terms: &[(pi::FC + 2, 1.0)] },
+];
 
 /// The friction law of one parameter set, generic over the lane type.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -17,7 +31,7 @@ pub(crate) struct Friction {
     /// velocity scale of the smooth law (0: the exact sign law)
     v_eps: f64,
     /// whether any coefficient is nonzero (τ_f ≡ 0 otherwise, and is skipped)
-    on: bool,
+    pub(super) on: bool,
 }
 
 impl Friction {
@@ -26,14 +40,14 @@ impl Friction {
         Friction { fv, fc, v_eps: p.v_eps(), on: fv.iter().chain(&fc).any(|&f| f != 0.0) }
     }
 
-    /// τ_f at rates q̇.
+    /// τ_f per unit of fv1..fv3 and fc1..fc3 at rates q̇; it acts on q directly (a K_q term).
     #[inline(always)]
-    pub(crate) fn eval<S: Lane>(&self, qd: &Vector3<S>) -> Vector3<S> {
-        if !self.on {
-            return Vector3::zeros();
-        }
+    pub(super) fn basis<S: Lane>(&self, qd: &Vector3<S>, sink: &mut impl Sink<S>) {
         let coulomb = |v: S| if self.v_eps > 0.0 { (v / S::splat(self.v_eps)).tanh() } else { v.sign() };
-        Vector3::from_fn(|i, _| S::splat(self.fv[i]) * qd[i] + S::splat(self.fc[i]) * coulomb(qd[i]))
+        for i in 0..3 {
+            sink.kq(&FV[i], i, 1.0, qd[i]);
+            sink.kq(&FC[i], i, 1.0, coulomb(qd[i]));
+        }
     }
 
     /// ∂τ_f,i/∂q̇_i (τ_f,i depends on q̇_i only): fv + fc·(1 − tanh²(q̇/v_eps))/v_eps, or fv

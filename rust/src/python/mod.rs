@@ -14,6 +14,7 @@ mod mechanism;
 mod params;
 mod pickle;
 mod plan;
+mod regressor;
 mod task_space;
 
 use pyo3::create_exception;
