@@ -18,6 +18,7 @@ SUBCOMMANDS = (
     "asymbot.commands.export",
     "asymbot.commands.animate",
     "asymbot.commands.plan",
+    "asymbot.commands.min_effort",
     "asymbot.commands.design",
     "asymbot.commands.excite",
     "asymbot.commands.identify",

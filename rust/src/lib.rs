@@ -25,6 +25,7 @@
 
 pub mod batch;
 pub mod control;
+pub mod dual;
 pub mod dynamics;
 pub mod error;
 pub mod kinematics;
@@ -46,7 +47,7 @@ pub use batch::OnError;
 pub use dynamics::{Model, ParseModelError};
 pub use error::{BatchError, Error, ErrorCode, Input, Limb, Singularity};
 pub use kinematics::{Assembly, Branch, Elbow};
-pub use mechanism::{Mechanism, Regressor};
+pub use mechanism::{DynamicsDerivatives, KinematicsDerivatives, Mechanism, Regressor};
 /// The linear-algebra crate of the API's vectors and matrices, re-exported so that users need
 /// not match its version.
 pub use nalgebra;

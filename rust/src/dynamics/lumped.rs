@@ -6,6 +6,7 @@
 
 use nalgebra::Vector3;
 
+use super::derivatives::Tangent;
 use super::{Sink, Sum};
 use crate::kinematics::{Configuration, Motion};
 use crate::lanes::Lane;
@@ -72,4 +73,75 @@ pub(crate) fn basis<S: Lane>(
     sink.fx(&DISTAL, 2, a1_4, qdd[1] * c2 - q2d2 * s2 + qdd[2] * c3 - q3d2 * s3);
     sink.fx(&K6.0, 2, 1.0, xdd[2]);
     sink.fx(&K6.1, 2, -g, k(1.0));
+}
+
+/// The directional derivative of [`basis`] along the tangent `t` (along q_j or q̇_j, q̈
+/// fixed): the same terms, each value replaced by its derivative (the product rule, term by
+/// term: a change above must be mirrored here, which the derivative tests check), without
+/// the terms that do not move along `t` (q̈'s, and gravity's on x3).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn tangent<S: Lane>(
+    p: &Params,
+    c: &Configuration<S>,
+    m: &Motion<S>,
+    qd: &Vector3<S>,
+    qdd: &Vector3<S>,
+    g: f64,
+    t: &Tangent<S>,
+    sink: &mut impl Sink<S>,
+) {
+    let (k, two) = (S::splat, S::splat(2.0));
+    let ((s2, c2), (s3, c3)) = (c.sc2, c.sc3);
+    let (x2, s, xd2, xdd) = (c.x[1], c.s, m.xd[1], m.xdd);
+    let (dxd2, dxdd) = (t.xd[1], t.xdd);
+    let (q2d2, q3d2) = (qd[1] * qd[1], qd[2] * qd[2]);
+    let a1 = p.a1();
+    let (ga1_2, a1_4) = (0.5 * g * a1, 0.25 * a1);
+
+    // through ẍ, in every direction
+    sink.kq(&DISTAL, 1, a1_4, dxdd[1] * s2 + dxdd[2] * c2);
+    sink.kq(&DISTAL, 2, a1_4, dxdd[2] * c3 - dxdd[1] * s3);
+    sink.fx(&K4, 1, 1.0, dxdd[1]);
+    sink.fx(&K6.0, 2, 1.0, dxdd[2]);
+    // through (sin q2, cos q2), (sin q3, cos q3)
+    if t.along_c() {
+        let (ds2, dc2) = t.sc2;
+        sink.kq(&ARMS, 1, -ga1_2, dc2);
+        sink.kq(&DISTAL, 1, a1_4, xdd[1] * ds2 + xdd[2] * dc2);
+        sink.fx(&DISTAL, 1, a1_4, qdd[1] * ds2 + q2d2 * dc2);
+        sink.fx(&DISTAL, 2, a1_4, qdd[1] * dc2 - q2d2 * ds2);
+    }
+    if t.along_d() {
+        let (ds3, dc3) = t.sc3;
+        sink.kq(&ARMS, 2, -ga1_2, dc3);
+        sink.kq(&DISTAL, 2, a1_4, xdd[2] * dc3 - xdd[1] * ds3);
+        sink.fx(&DISTAL, 1, a1_4, -(qdd[2] * ds3 + q3d2 * dc3));
+        sink.fx(&DISTAL, 2, a1_4, qdd[2] * dc3 - q3d2 * ds3);
+    }
+    // through q̇2², q̇3² (δq̇ = e_j)
+    if t.along_rate(1) {
+        let dq2d2 = two * qd[1];
+        sink.fx(&DISTAL, 1, a1_4, dq2d2 * c2);
+        sink.fx(&DISTAL, 2, a1_4, -(dq2d2 * s2));
+    }
+    if t.along_rate(2) {
+        let dq3d2 = two * qd[2];
+        sink.fx(&DISTAL, 1, a1_4, -(dq3d2 * c3));
+        sink.fx(&DISTAL, 2, a1_4, -(dq3d2 * s3));
+    }
+    // K5 = K5i·a/s·x2/s + K5g·g·x2/s with a = ẋ2² + x2 ẍ2 + (x2 ẋ2)²/s²; x2 and s move with
+    // the configuration only
+    let inv_s = k(1.0) / s;
+    let (pp, x2_s) = (x2 * xd2, x2 * inv_s);
+    let a = (xd2 * xd2 + x2 * xdd[1]) + pp * pp * inv_s * inv_s;
+    let da = two * xd2 * dxd2 + x2 * dxdd[1] + two * pp * inv_s * inv_s * x2 * dxd2;
+    sink.fx(&K5.0, 1, 1.0, da * inv_s * x2_s);
+    if t.moves() {
+        let (dx2, d_inv_s) = (t.x[1], -inv_s * inv_s * t.s);
+        let da = dx2 * xdd[1] + two * pp * inv_s * (dx2 * xd2 * inv_s + pp * d_inv_s);
+        let d_x2_s = dx2 * inv_s + x2 * d_inv_s;
+        sink.fx(&K5.0, 1, 1.0, da * inv_s * x2_s + a * (d_inv_s * x2_s + inv_s * d_x2_s));
+        sink.fx(&K5.1, 1, g, d_x2_s);
+    }
 }

@@ -16,6 +16,7 @@
 //! ([`crate::lanes::Lane`]) and takes a [`Configuration`] that the caller has checked
 //! ([`crate::Mechanism`] does). The checked, public entry points are `Mechanism`'s methods.
 
+pub mod derivatives;
 mod distributed;
 mod friction;
 mod lumped;
@@ -29,7 +30,7 @@ use core::str::FromStr;
 
 use nalgebra::{Matrix3, Vector3};
 
-use crate::kinematics::Configuration;
+use crate::kinematics::{axis, Configuration, Motion};
 use crate::lanes::Lane;
 use crate::params::Params;
 
@@ -205,10 +206,25 @@ pub(crate) fn basis<S: Lane>(
     g: f64,
     sink: &mut impl Sink<S>,
 ) {
-    let m = c.motion(p, qd, qdd);
-    lumped::basis(p, c, &m, qd, qdd, g, sink);
+    basis_of(p, model, c, &c.motion(p, qd, qdd), qd, qdd, g, sink);
+}
+
+/// [`basis`] of the motion `m` of (q̇, q̈) at `c`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn basis_of<S: Lane>(
+    p: &Params,
+    model: Model,
+    c: &Configuration<S>,
+    m: &Motion<S>,
+    qd: &Vector3<S>,
+    qdd: &Vector3<S>,
+    g: f64,
+    sink: &mut impl Sink<S>,
+) {
+    lumped::basis(p, c, m, qd, qdd, g, sink);
     if model == Model::Distributed {
-        distributed::basis(p, c, &m, qdd, sink);
+        distributed::basis(p, c, m, qdd, sink);
     }
 }
 
@@ -232,8 +248,7 @@ pub(crate) fn inverse_dynamics<S: Lane>(
     tau + f.f.kq
 }
 
-/// τ without friction, with gravity `g` (p.g(), or 0 for the mass matrix and the planner's
-/// path terms): the basis contracted with the precomputed sums.
+/// τ without friction, with gravity `g` (p.g(), or 0 for the planner's path terms).
 #[inline(always)]
 fn without_friction<S: Lane>(
     k: &Coefficients,
@@ -243,9 +258,24 @@ fn without_friction<S: Lane>(
     qdd: &Vector3<S>,
     g: f64,
 ) -> Vector3<S> {
+    forces_to_tau(c, &forces(k, model, c, &c.motion(&k.params, qd, qdd), qd, qdd, g))
+}
+
+/// K_q and F_x of the motion `m` of (q̇, q̈) at `c`, with gravity `g`: the basis contracted
+/// with the precomputed sums.
+#[inline(always)]
+fn forces<S: Lane>(
+    k: &Coefficients,
+    model: Model,
+    c: &Configuration<S>,
+    m: &Motion<S>,
+    qd: &Vector3<S>,
+    qdd: &Vector3<S>,
+    g: f64,
+) -> Forces<S> {
     let mut sum = Contract { sums: &k.sums, f: Forces::neutral() };
-    basis(&k.params, model, c, qd, qdd, g, &mut sum);
-    forces_to_tau(c, &sum.f)
+    basis_of(&k.params, model, c, m, qd, qdd, g, &mut sum);
+    sum.f
 }
 
 /// Appendix f1–f3 assembled: τ = K_q + J_xqᵀ·F_x.
@@ -267,14 +297,33 @@ pub(crate) fn bias_forces<S: Lane>(
 }
 
 /// Joint-space mass matrix M(q): column j is τ(q, 0, e_j) without gravity (τ is linear in
-/// q̈; leaving gravity out rather than subtracting it keeps M exact for any g).
+/// q̈; leaving gravity out rather than subtracting it keeps M exact for any g), the forces of
+/// the motion of (q̇, q̈) = (0, e_j): ẋ = Ċ = Ḋ = 0, ẍ = J_xq e_j, C̈ = ∂C/∂q2 (j = 2),
+/// D̈ = ∂D/∂q3 (j = 3).
 /// Symmetric positive definite away from singularities when every body has mass.
 #[inline(always)]
 pub(crate) fn mass_matrix<S: Lane>(k: &Coefficients, model: Model, c: &Configuration<S>) -> Matrix3<S> {
+    let jxq = c.jxq();
+    let [tc, _, td, _] = c.elbow_derivatives(&k.params);
+    let column = |j: usize| mass_matrix_column(k, model, c, &jxq, (tc, td), j);
+    Matrix3::from_columns(&[column(0), column(1), column(2)])
+}
+
+/// Column j of M(q), given J_xq, ∂C/∂q2 and ∂D/∂q3.
+#[inline(always)]
+fn mass_matrix_column<S: Lane>(
+    k: &Coefficients,
+    model: Model,
+    c: &Configuration<S>,
+    jxq: &Matrix3<S>,
+    (tc, td): (Vector3<S>, Vector3<S>),
+    j: usize,
+) -> Vector3<S> {
     let z = Vector3::zeros();
-    let unit = |j: usize| Vector3::from_fn(|i, _| S::splat(if i == j { 1.0 } else { 0.0 }));
-    let columns = [0, 1, 2].map(|j| without_friction(k, model, c, &z, &unit(j), 0.0));
-    Matrix3::from_columns(&columns)
+    let only = |v: Vector3<S>, i: usize| if i == j { v } else { z };
+    let xdd = jxq.column(j).into_owned();
+    let m = Motion { xd: z, xdd, tc, td, cd: z, dd: z, cdd: only(tc, 1), ddd: only(td, 2) };
+    forces_to_tau(c, &forces(k, model, c, &m, &z, &axis(j, S::splat(1.0)), 0.0))
 }
 
 /// The Cholesky factor L of a symmetric 3×3 matrix (lower triangle read), M = L·Lᵀ, and the

@@ -9,6 +9,7 @@
 mod branches;
 mod control;
 mod convert;
+mod derivatives;
 mod mechanism;
 mod params;
 mod pickle;
