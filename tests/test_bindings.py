@@ -121,6 +121,31 @@ def test_any_layout_and_dtype_gives_the_same_answer(convert) -> None:
     np.testing.assert_allclose(got, want, atol=tol)
 
 
+@pytest.mark.parametrize(
+    "convert",
+    [
+        lambda a: a.tolist(),
+        lambda a: a.astype(">f8"),
+        lambda a: np.repeat(a, 2)[::2],
+        lambda a: np.ascontiguousarray(a[::-1])[::-1],
+        lambda a: np.frombuffer(b"x" + a.tobytes(), offset=1),
+        lambda a: np.frombuffer(a.tobytes()),
+        lambda a: a.astype(np.float32).astype(float),
+    ],
+    ids=["list", "big-endian", "strided", "negative-stride", "misaligned", "read-only", "from-float32"],
+)
+def test_any_layout_of_one_sample_gives_the_same_answer(convert) -> None:
+    """A float64 (3,) array takes the scalar calls' fast path, whatever its memory layout."""
+    m = asymbot.Mechanism()
+    q, qd, qdd = np.array([0.01, 0.7, 0.9]), np.array([0.3, -1.0, 2.0]), np.array([4.0, 5.0, -6.0])
+    args = [convert(v) for v in (q, qd, qdd)]
+    as_lists = [np.asarray(a, dtype=float).tolist() for a in args]
+    np.testing.assert_array_equal(m.inverse_dynamics(*args), m.inverse_dynamics(*as_lists))
+    x = m.forward_kinematics(args[0])
+    np.testing.assert_array_equal(x, m.forward_kinematics(as_lists[0]))
+    assert x.flags.c_contiguous and x.flags.writeable and x.dtype == np.float64
+
+
 def test_integer_input_is_converted() -> None:
     m = asymbot.Mechanism()
     np.testing.assert_array_equal(m.inverse_dynamics([0, 1, 1], [0, 0, 0], [0, 0, 0]),

@@ -1,7 +1,7 @@
 //! `asymbot_rs.ComputedTorque`: the computed-torque controller and its closed loop.
 
 use numpy::ndarray::IxDyn;
-use numpy::{PyArray, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{PyArray, PyArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
@@ -15,7 +15,7 @@ use crate::Model;
 fn gains(name: &str, g: &Bound<'_, PyAny>) -> PyResult<nalgebra::Vector3<f64>> {
     let a = g.extract::<ArrayIn<'_>>()?;
     if a.shape().is_empty() {
-        let v = a.as_array().iter().copied().next().expect("a 0-d array holds one value");
+        let v = a.values()[0];
         return Ok(nalgebra::Vector3::repeat(v));
     }
     vec3(name, &a)

@@ -2,11 +2,10 @@
 //! released for long batches, and errors turned into the module's exceptions.
 
 use std::borrow::Cow;
-use std::ops::Deref;
 
 use numpy::ndarray::IxDyn;
 use numpy::{
-    AllowTypeChange, PyArray, PyArrayDescrMethods, PyArrayLikeDyn, PyArrayMethods, PyUntypedArray,
+    AllowTypeChange, PyArray, PyArray1, PyArrayDescrMethods, PyArrayLikeDyn, PyArrayMethods, PyUntypedArray,
     PyUntypedArrayMethods,
 };
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -24,12 +23,34 @@ const RELEASE_GIL_FROM: usize = 64;
 /// Array-like input, converted to float64 if need be (lists, ints, float32, any memory
 /// order). Complex input is a TypeError: converting it would drop the imaginary part with
 /// only a ComplexWarning.
-pub(crate) struct ArrayIn<'py>(PyArrayLikeDyn<'py, f64, AllowTypeChange>);
+pub(crate) enum ArrayIn<'py> {
+    /// A float64 ndarray of shape (3,), read at once: the scalar calls' fast path, which
+    /// skips the general conversion and its borrow bookkeeping.
+    Vec3([f64; 3]),
+    /// Anything else, viewed (or converted) as float64.
+    Any(PyArrayLikeDyn<'py, f64, AllowTypeChange>),
+}
 
-impl<'py> Deref for ArrayIn<'py> {
-    type Target = PyArrayLikeDyn<'py, f64, AllowTypeChange>;
-    fn deref(&self) -> &Self::Target {
-        &self.0
+impl ArrayIn<'_> {
+    /// The shape of the array.
+    pub(crate) fn shape(&self) -> &[usize] {
+        match self {
+            ArrayIn::Vec3(_) => &[3],
+            ArrayIn::Any(a) => a.shape(),
+        }
+    }
+
+    /// The values in row-major order, borrowed when they lie so in memory.
+    pub(crate) fn values(&self) -> Cow<'_, [f64]> {
+        match self {
+            ArrayIn::Vec3(v) => Cow::Borrowed(v),
+            // `as_slice` also accepts Fortran order, whose flat order is not row-major
+            ArrayIn::Any(a) => match a.as_slice() {
+                Ok(s) if a.is_c_contiguous() => Cow::Borrowed(s),
+                // Fortran-ordered or strided input: one row-major copy
+                _ => Cow::Owned(a.as_array().iter().copied().collect()),
+            },
+        }
     }
 }
 
@@ -41,8 +62,19 @@ fn complex_error(what: &str) -> PyErr {
 impl<'a, 'py> FromPyObject<'a, 'py> for ArrayIn<'py> {
     type Error = PyErr;
     fn extract(ob: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        if let Ok(a) = ob.cast::<PyArray1<f64>>() {
+            if a.len() == 3 {
+                let (p, step) = (a.data(), a.strides()[0]);
+                // SAFETY: `a` is a live float64 array of 3 elements `step` bytes apart (any
+                // sign, any alignment: read unaligned), read while the GIL is held; nothing in
+                // this module writes to an input array.
+                return Ok(ArrayIn::Vec3(core::array::from_fn(|i| unsafe {
+                    p.cast::<u8>().offset(i as isize * step).cast::<f64>().read_unaligned()
+                })));
+            }
+        }
         if ob.cast::<PyArray<f64, IxDyn>>().is_ok() {
-            return ob.extract().map(ArrayIn);
+            return ob.extract().map(ArrayIn::Any);
         }
         // anything else: its dtype decides, as numpy reads it before any conversion
         let array = match ob.cast::<PyUntypedArray>() {
@@ -53,7 +85,7 @@ impl<'a, 'py> FromPyObject<'a, 'py> for ArrayIn<'py> {
         if dtype.kind() == b'c' {
             return Err(complex_error(&format!("dtype {dtype}")));
         }
-        array.as_any().extract().map(ArrayIn)
+        array.as_any().extract().map(ArrayIn::Any)
     }
 }
 
@@ -175,8 +207,9 @@ pub(crate) fn parse_branch(branch: Option<&Bound<'_, PyAny>>, batch: Option<usiz
         ([n, 2], _) => return Err(bad(&format!(" ({n} pairs for {} samples of x)", batch.unwrap_or(1)))),
         _ => return Err(bad("")),
     }
-    let data: Vec<f64> = signs.as_array().iter().copied().collect();
-    data.chunks(2)
+    signs
+        .values()
+        .chunks(2)
         .enumerate()
         .map(|(i, s)| match (s[0], s[1]) {
             (l, r) if l.abs() == 1.0 && r.abs() == 1.0 => Ok(Branch::from_signs(l, r).expect("nonzero signs")),
@@ -203,21 +236,16 @@ pub(crate) fn rows<'a>(name: &str, a: &'a ArrayIn<'_>) -> PyResult<Rows<'a>> {
         [n, 3] => Some(*n),
         _ => return Err(PyValueError::new_err(format!("{name} must have shape (3,) or (N, 3), got {shape:?}"))),
     };
-    // `as_slice` also accepts Fortran order, whose flat order is not row-major
-    let data = match a.as_slice() {
-        Ok(s) if a.is_c_contiguous() => Cow::Borrowed(s),
-        // Fortran-ordered or strided input: one row-major copy
-        _ => Cow::Owned(a.as_array().iter().copied().collect()),
-    };
-    Ok(Rows { data, batch })
+    Ok(Rows { data: a.values(), batch })
 }
 
 /// The inputs' rows, all of one shape.
 pub(crate) fn rows_alike<'a, const N: usize>(named: [(&str, &'a ArrayIn<'_>); N]) -> PyResult<[Rows<'a>; N]> {
-    let mut out = Vec::with_capacity(N);
-    for (name, a) in named {
-        out.push(rows(name, a)?);
+    let mut out = [const { None }; N];
+    for (o, (name, a)) in out.iter_mut().zip(named) {
+        *o = Some(rows(name, a)?);
     }
+    let out = out.map(|r| r.expect("every input was read"));
     if out.iter().any(|r| r.batch != out[0].batch) {
         let shapes: Vec<String> = named
             .iter()
@@ -229,7 +257,7 @@ pub(crate) fn rows_alike<'a, const N: usize>(named: [(&str, &'a ArrayIn<'_>); N]
             .collect();
         return Err(PyValueError::new_err(format!("shapes do not match: {}", shapes.join(", "))));
     }
-    Ok(out.try_into().unwrap_or_else(|_| unreachable!("N rows were pushed")))
+    Ok(out)
 }
 
 /// One sample of shape (3,).
@@ -274,17 +302,20 @@ where
     F: FnOnce([&mut [f64]; K], OnError<'_>) -> Result<usize, BatchError> + Send,
 {
     let outs = tails.map(|t| output(py, batch, t));
-    let dims: Vec<usize> = batch.into_iter().collect();
-    let codes = PyArray::<u8, IxDyn>::zeros(py, IxDyn(&dims), false);
+    // the error codes exist only when asked for (a single sample's too, of shape ())
+    let codes = (errors == Errors::Mask).then(|| {
+        let dims: Vec<usize> = batch.into_iter().collect();
+        PyArray::<u8, IxDyn>::zeros(py, IxDyn(&dims), false)
+    });
     {
-        let mut guards = outs.each_ref().map(|o| o.readwrite());
-        let slices = guards.each_mut().map(|g| g.as_slice_mut().expect("a new array is contiguous"));
-        let mut code_guard = codes.readwrite();
-        let code_slice = code_guard.as_slice_mut().expect("a new array is contiguous");
+        // SAFETY: the arrays were made above and nothing else refers to them yet, so these
+        // are their only views (which also spares numpy's borrow bookkeeping).
+        let slices = outs.each_ref().map(|o| unsafe { o.as_slice_mut() }.expect("a new array is contiguous"));
+        let code_slice = codes.as_ref().map(|c| unsafe { c.as_slice_mut() }.expect("a new array is contiguous"));
         run(py, batch, move || {
-            let on_error = match errors {
-                Errors::Raise => OnError::Raise,
-                Errors::Mask => OnError::Mask(code_slice),
+            let on_error = match code_slice {
+                None => OnError::Raise,
+                Some(c) => OnError::Mask(c),
             };
             f(slices, on_error)
         })?;
@@ -294,9 +325,7 @@ where
     } else {
         PyTuple::new(py, outs)?.into_any()
     };
-    if errors == Errors::Raise {
-        return Ok(out);
-    }
+    let Some(codes) = codes else { return Ok(out) };
     let ok = codes.call_method1("__eq__", (0,))?;
     Ok(PyTuple::new(py, [out, ok, codes.into_any()])?.into_any())
 }

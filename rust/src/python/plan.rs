@@ -1,7 +1,7 @@
 //! Time-optimal path parameterisation (`crate::plan`) as methods of `asymbot_rs.Mechanism`:
 //! one path with its profile, or the durations of many translated copies of it.
 
-use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
@@ -55,7 +55,7 @@ impl PathIn {
         };
         let sd_cap = match sd_cap {
             None => Vec::new(),
-            Some(c) if c.shape() == [n] => c.as_array().iter().copied().collect(),
+            Some(c) if c.shape() == [n] => c.values().into_owned(),
             Some(c) => {
                 return Err(PyValueError::new_err(format!("sd_cap must have shape ({n},), got {:?}", c.shape())))
             }
@@ -69,7 +69,7 @@ impl PathIn {
             data.push(r.data.into_owned());
         }
         let [x, xp, xpp]: [Vec<f64>; 3] = data.try_into().unwrap_or_else(|_| unreachable!("three arrays"));
-        Ok(PathIn { sd_cap, s: s.as_array().iter().copied().collect(), x, xp, xpp, pieces })
+        Ok(PathIn { sd_cap, s: s.values().into_owned(), x, xp, xpp, pieces })
     }
 
     fn path(&self) -> TaskPath<'_> {
