@@ -106,8 +106,11 @@ def test_html_page_in_headless_chromium(tmp_path):
     clock_js = "document.getElementById('clock').textContent"
     with Browser(1200, 700) as browser:
         browser.open(f"file://{path}")
-        playing = []
-        for _ in range(2):  # headless Chromium draws a frame when a screenshot asks for one
+        playing: list[str] = []
+        # headless Chromium draws a frame when a screenshot asks for one, and a loaded machine
+        # may not have run the page's frame callback by the time the clock is read: read it
+        # until it moves, at most ten times
+        while len(set(playing)) < 2 and len(playing) < 10:
             browser.evaluate("new Promise(r => setTimeout(r, 250))")
             browser.screenshot()
             playing.append(browser.evaluate(clock_js))
@@ -122,7 +125,7 @@ def test_html_page_in_headless_chromium(tmp_path):
         errors = browser.errors()
     assert errors == []
     assert all(re.fullmatch(r"t = \d\.\d{3} s", c) for c in playing + clocks)
-    assert playing[0] != playing[1], "the clock does not advance while playing"
+    assert len(set(playing)) > 1, f"the clock does not advance while playing: {playing}"
     assert clocks == ["t = 0.200 s", "t = 0.700 s"]
     view = [s[:, : int(0.55 * s.shape[1])] for s in shots]
     r, g, b = (view[0][..., k] for k in range(3))
