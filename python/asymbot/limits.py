@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["ActuatorLimits", "LimitCheck", "LimitsReport", "check"]
+__all__ = ["ActuatorLimits", "ExcitationLimits", "LimitCheck", "LimitsReport", "check"]
 
 #: Actuator names and units: (name, effort unit, speed unit).
 ACTUATORS = (("q1 (prismatic)", "N", "m/s"), ("q2 (revolute)", "N·m", "rad/s"), ("q3 (revolute)", "N·m", "rad/s"))
@@ -40,6 +40,23 @@ class ActuatorLimits:
     def __post_init__(self) -> None:
         object.__setattr__(self, "effort", _triple("effort", self.effort))
         object.__setattr__(self, "speed", _triple("speed", self.speed))
+
+
+@dataclass(frozen=True)
+class ExcitationLimits(ActuatorLimits):
+    """The :class:`~asymbot.limits.ActuatorLimits` of an excitation, per joint: ``effort``
+    |τ| of the nominal robot (N, N·m, N·m) and ``speed`` |q̇| (m/s, rad/s, rad/s), plus
+    ``acceleration`` |q̈| (m/s², rad/s², rad/s²). A scalar applies to all three; ``inf`` for
+    none. The defaults are about what the paper's simulation 2 demands of Table 1
+    (``asymbot.identify.excitation``)."""
+
+    effort: tuple[float, float, float] = (60.0, 12.0, 12.0)
+    speed: tuple[float, float, float] = (1.0, 8.0, 8.0)
+    acceleration: tuple[float, float, float] = (20.0, 250.0, 250.0)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        object.__setattr__(self, "acceleration", _triple("acceleration", self.acceleration))
 
 
 @dataclass(frozen=True)

@@ -6,15 +6,13 @@ from __future__ import annotations
 import argparse
 import sys
 
+from ..limits import ExcitationLimits
+from ._common import triple
 
-def triple(text: str) -> tuple[float, float, float]:
-    """``V1,V2,V3`` (or one value for all three) as three floats."""
-    parts = [float(p) for p in text.split(",")]
-    if len(parts) == 1:
-        parts *= 3
-    if len(parts) != 3:
-        raise argparse.ArgumentTypeError(f"expected one value or three separated by commas, got {text!r}")
-    return (parts[0], parts[1], parts[2])
+
+def _text(v: tuple[float, float, float]) -> str:
+    """``V1,V2,V3`` as the options take it."""
+    return ",".join(f"{x:g}" for x in v)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -36,20 +34,20 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--params", metavar="FILE.toml", help="nominal parameters (SI units); Table 1 if omitted")
     parser.add_argument("--model", choices=("lumped", "distributed"), default="distributed",
                         help="model of the base regressor and the nominal torques (default distributed)")
-    # the defaults are asymbot.identify.ExcitationLimits' (not imported here: it needs scipy)
+    default = ExcitationLimits()
     parser.add_argument("--qd-max", type=triple, metavar="V1,V2,V3",
-                        help="joint speed limits, m/s and rad/s (default 1,8,8)")
+                        help=f"joint speed limits, m/s and rad/s (default {_text(default.speed)})")
     parser.add_argument("--qdd-max", type=triple, metavar="A1,A2,A3",
-                        help="joint acceleration limits, m/s^2 and rad/s^2 (default 20,250,250)")
+                        help=f"joint acceleration limits, m/s^2 and rad/s^2 (default {_text(default.acceleration)})")
     parser.add_argument("--tau-max", type=triple, metavar="T1,T2,T3",
-                        help="torque limits of the nominal robot, N and N m (default 60,12,12)")
+                        help=f"torque limits of the nominal robot, N and N m (default {_text(default.effort)})")
     parser.add_argument("--dt", type=float, default=1e-3, help="time step in s (default 0.001)")
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     try:
-        from ..identify import ExcitationLimits, excitation
+        from ..identify import excitation
         from ..identify._files import write_trajectory
     except ImportError as exc:
         print(f"asymbot excite: error: {exc}", file=sys.stderr)
@@ -67,8 +65,7 @@ def run(args: argparse.Namespace) -> int:
     except OSError as exc:
         print(f"asymbot excite: error: cannot write {args.out}: {exc.strerror or exc}", file=sys.stderr)
         return 1
-    fmt = lambda v: ",".join(f"{x:g}" for x in v)  # noqa: E731
-    print(f"wrote {args.out}: {rows} samples over {ex.duration:g} s within |qd| <= {fmt(limits.speed)}, "
-          f"|qdd| <= {fmt(limits.acceleration)}, |tau| <= {fmt(limits.effort)}; condition number of the base "
+    print(f"wrote {args.out}: {rows} samples over {ex.duration:g} s within |qd| <= {_text(limits.speed)}, "
+          f"|qdd| <= {_text(limits.acceleration)}, |tau| <= {_text(limits.effort)}; condition number of the base "
           f"regressor {ex.scaled_condition_number:.3g} (unit-norm columns), {ex.condition_number:.3g} (SI units)")
     return 0

@@ -14,6 +14,7 @@ import time
 import numpy as np
 
 from ..types import MODELS
+from ._common import triple
 
 #: plan.csv's header, units in brackets.
 HEADER = (
@@ -24,18 +25,6 @@ HEADER = (
     "x1 [m]", "x2 [m]", "x3 [m]",
     "tau1 [N]", "tau2 [N m]", "tau3 [N m]",
 )  # fmt: skip
-
-
-def _triple(text: str) -> tuple[float, float, float]:
-    try:
-        values = [float(v) for v in text.split(",")]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected three numbers separated by commas, got {text!r}") from None
-    if len(values) == 1:
-        values *= 3
-    if len(values) != 3:
-        raise argparse.ArgumentTypeError(f"expected three numbers separated by commas, got {text!r}")
-    return (values[0], values[1], values[2])
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -51,7 +40,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "(map.png, map.csv).",
     )
     parser.add_argument("--cycle", choices=("adept",), default="adept", help="the cycle (default adept)")
-    parser.add_argument("--at", type=_triple, default=(-0.1525, 0.0, 0.32), metavar="X1,X2,X3",
+    parser.add_argument("--at", type=triple, default=(-0.1525, 0.0, 0.32), metavar="X1,X2,X3",
                         help="where the cycle starts and ends, m (default -0.1525,0,0.32)")
     parser.add_argument("--axis", choices=("x1", "x2"), default="x1", help="direction of the traverse (default x1)")
     parser.add_argument("--height", type=float, default=0.025, metavar="H", help="lift, m (default 0.025)")
@@ -59,13 +48,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--radius", type=float, default=0.01, metavar="R",
                         help="smallest radius of curvature of the corner blends, m; 0 stops at the corners "
                         "(default 0.01)")
-    parser.add_argument("--tau-max", type=_triple, required=True, metavar="T1,T2,T3",
+    parser.add_argument("--tau-max", type=triple, required=True, metavar="T1,T2,T3",
                         help="effort limits, N, N m, N m (one number: all three)")
-    parser.add_argument("--qd-max", type=_triple, metavar="V1,V2,V3", help="rate limits, m/s, rad/s, rad/s")
-    parser.add_argument("--qdd-max", type=_triple, metavar="A1,A2,A3", help="acceleration limits, m/s², rad/s²")
-    parser.add_argument("--tau-rate-max", type=_triple, metavar="R1,R2,R3",
+    parser.add_argument("--qd-max", type=triple, metavar="V1,V2,V3", help="rate limits, m/s, rad/s, rad/s")
+    parser.add_argument("--qdd-max", type=triple, metavar="A1,A2,A3", help="acceleration limits, m/s², rad/s²")
+    parser.add_argument("--tau-rate-max", type=triple, metavar="R1,R2,R3",
                         help="effort-rate limits, N/s, N m/s: a smooth plan instead of the bang-bang optimum")
-    parser.add_argument("--jerk-max", type=_triple, metavar="J1,J2,J3",
+    parser.add_argument("--jerk-max", type=triple, metavar="J1,J2,J3",
                         help="joint jerk limits, m/s³, rad/s³: a smooth plan instead of the bang-bang optimum")
     parser.add_argument("--model", choices=MODELS, default="distributed", help="mass model (default distributed)")
     parser.add_argument("--grid", type=int, default=1000, metavar="N", help="grid points (default 1000)")

@@ -9,25 +9,9 @@ import sys
 
 from ..trajectory_csv import HEADER
 from ..types import MODELS
+from ._common import triple
 
 __all__ = ["HEADER", "register", "run"]
-
-
-def _limits(text: str) -> tuple[float, ...]:
-    """One value for every actuator, or three separated by commas."""
-    try:
-        values = tuple(float(v) for v in text.split(","))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number or three separated by commas, got {text!r}") from None
-    if len(values) not in (1, 3):
-        raise argparse.ArgumentTypeError(f"expected one value or three, got {len(values)}")
-    return values
-
-
-def _three(v: tuple[float, ...] | None) -> tuple[float, float, float]:
-    """The limits of :func:`_limits` for the three actuators (none: unlimited)."""
-    a, b, c = (v or (math.inf,)) * (3 if not v or len(v) == 1 else 1)
-    return (a, b, c)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -50,9 +34,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--out", required=True, metavar="FILE.csv", help="CSV file to write ('-' for stdout)")
     parser.add_argument("--params", metavar="FILE.toml", help="parameters (SI units); Table 1 if omitted")
     parser.add_argument("--dt", type=float, default=1e-3, help="time step of --sim in s (default 0.001)")
-    parser.add_argument("--tau-max", type=_limits, metavar="F[,T2,T3]",
+    parser.add_argument("--tau-max", type=triple, metavar="F[,T2,T3]",
                         help="effort limits |tau_i| in N, N m, N m (one value for all, or three)")
-    parser.add_argument("--qd-max", type=_limits, metavar="V[,W2,W3]",
+    parser.add_argument("--qd-max", type=triple, metavar="V[,W2,W3]",
                         help="speed limits |qd_i| in m/s, rad/s, rad/s (one value for all, or three)")
     parser.set_defaults(func=run)
 
@@ -80,7 +64,8 @@ def run(args: argparse.Namespace) -> int:
         t, q, x, qd, qdd, tau = sim.t, sim.q, sim.x, sim.qd, sim.qdd, sim.tau(args.model)
     report = None
     if args.tau_max or args.qd_max:
-        lim = limits.ActuatorLimits(effort=_three(args.tau_max), speed=_three(args.qd_max))
+        unlimited = (math.inf, math.inf, math.inf)
+        lim = limits.ActuatorLimits(effort=args.tau_max or unlimited, speed=args.qd_max or unlimited)
         report = limits.check(lim, qd, tau, t=t)
     try:
         write(args.out, t, q, x, tau, qd, qdd)

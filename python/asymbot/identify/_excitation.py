@@ -34,7 +34,7 @@ import numpy as np
 import scipy.optimize
 
 from ..errors import AsymbotError
-from ..limits import ActuatorLimits, _triple  # the limits' own validation
+from ..limits import ExcitationLimits
 from ..mechanism import Mechanism
 from ..trajectories import JointTrajectory, Tolerances
 from ..types import Model, check_model
@@ -50,22 +50,6 @@ GRID = 20
 
 #: The optimiser keeps its limits this much inside the true ones (the grid between samples).
 SAFETY = 0.98
-
-
-@dataclass(frozen=True)
-class ExcitationLimits(ActuatorLimits):
-    """The :class:`~asymbot.limits.ActuatorLimits` of an excitation, per joint: ``effort``
-    |τ| of the nominal robot (N, N·m, N·m) and ``speed`` |q̇| (m/s, rad/s, rad/s), plus
-    ``acceleration`` |q̈| (m/s², rad/s², rad/s²). A scalar applies to all three; ``inf`` for
-    none. The defaults are about what the paper's simulation 2 demands of Table 1."""
-
-    effort: tuple[float, float, float] = (60.0, 12.0, 12.0)
-    speed: tuple[float, float, float] = (1.0, 8.0, 8.0)
-    acceleration: tuple[float, float, float] = (20.0, 250.0, 250.0)
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        object.__setattr__(self, "acceleration", _triple("acceleration", self.acceleration))
 
 
 @dataclass(frozen=True, eq=False)
