@@ -2,11 +2,13 @@
 
 The compiled core is ``asymbot_rs``; this package adds parameters, the pure-numpy reference
 (``asymbot.reference``), trajectories, time-optimal planning (``asymbot.paths``,
-``asymbot.plan``), validation, plots and the ``asymbot`` command.
+``asymbot.plan``), minimum-effort moves (``asymbot.optimize``), validation, plots and the
+``asymbot`` command.
 
 The conventions (frame, units, working mode, Table 1) are in ``docs/conventions.md``, the
 paper's misprints and what asymbot uses instead in ``docs/errata.md``, the timings in
-``docs/performance.md``, the time-optimal planner in ``docs/planning.md``, the robot for
+``docs/performance.md``, the time-optimal planner in ``docs/planning.md``, the exact
+derivatives of the dynamics and the minimum-effort moves in ``docs/derivatives.md``, the robot for
 MuJoCo, Pinocchio and ROS (``asymbot.export``) and in motion (``asymbot.animation``) in
 ``docs/export.md``, the design exploration (``asymbot.design``) in ``docs/design.md``, the
 identification of a real robot's masses, inertias and friction (``asymbot.identify``, which
@@ -20,6 +22,7 @@ from . import (
     design,
     export,
     limits,
+    optimize,
     paper,
     paths,
     plan,
@@ -40,6 +43,7 @@ __all__ = [
     "design",
     "export",
     "limits",
+    "optimize",
     "paper",
     "paths",
     "plan",

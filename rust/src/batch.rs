@@ -21,9 +21,9 @@ use crate::error::{BatchError, Error, ErrorCode, Input};
 use crate::kinematics::{self, Assembly, Branch, Configuration, Fk};
 use crate::lanes::{Lanes, F4, F8};
 use crate::mechanism::{
-    BiasForces, Branches, DynamicsTerms, ForwardDynamics, GravityForces, InverseDynamics, Jacobians,
-    JointAccelerations, JointRates, Kernel, Margins, MassMatrix, Mechanism, Motion, Position, RegressorKernel,
-    TaskJacobian,
+    BiasForces, Branches, DynamicsTerms, ForwardDynamics, ForwardDynamicsDerivatives, GravityForces, InverseDynamics,
+    InverseDynamicsDerivatives, Jacobians, JointAccelerations, JointRates, Kernel, KinematicsDerivativesKernel,
+    Margins, MassMatrix, Mechanism, Motion, Position, RegressorKernel, TaskJacobian,
 };
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 use crate::simd::{Avx2, Avx512};
@@ -67,16 +67,17 @@ where
         &[W],
         None,
         OnError::Raise,
-        |_| None,
+        |_, _, _| false,
         |i| f(inputs.map(|a| row(a, i))),
     )
     .map(|_| ())
 }
 
-/// The batch driver: rows `i` of the inputs go in groups of `L` through `group(i)` (which may
-/// decline with `None`) and otherwise one by one through `one(i)`. Each row of `W` values
-/// is the concatenation of the `K` outputs, of `widths` values each. A [`BatchError`] names
-/// the failing sample's first input as `name`.
+/// The batch driver: rows `i` of the inputs go in groups of `L` through `group(i, outs, r)`,
+/// which writes them into rows r.. of the chunk's outputs `outs` or declines with `false`
+/// (writing nothing), and otherwise one by one through `one(i)`, each chunk compiled for the
+/// instruction set `I`. Each row of `W` values is the concatenation of the `K` outputs, of
+/// `widths` values each. A [`BatchError`] names the failing sample's first input as `name`.
 fn drive<const NI: usize, const W: usize, const K: usize, const L: usize, I: Isa, G, R>(
     inputs: [&[f64]; NI],
     outs: [&mut [f64]; K],
@@ -87,7 +88,7 @@ fn drive<const NI: usize, const W: usize, const K: usize, const L: usize, I: Isa
     one: R,
 ) -> Result<usize, BatchError>
 where
-    G: Fn(usize) -> Option<[[f64; W]; L]> + Sync,
+    G: Fn(usize, &mut [&mut [f64]; K], usize) -> bool + Sync,
     R: Fn(usize) -> Result<[f64; W], Error> + Sync,
 {
     assert!(widths.len() == K && widths.iter().sum::<usize>() == W, "the outputs' widths make up a row");
@@ -116,17 +117,12 @@ where
             let (mut r, mut failed) = (0, 0);
             while r < rows {
                 let whole = L > 1 && r + L <= rows;
-                if whole {
-                    if let Some(res) = group(start + r) {
-                        for (j, v) in res.iter().enumerate() {
-                            put(&mut outs, r + j, v);
-                        }
-                        if let Some(c) = codes.as_deref_mut() {
-                            c[r..r + L].fill(ErrorCode::Ok as u8);
-                        }
-                        r += L;
-                        continue;
+                if whole && group(start + r, &mut outs, r) {
+                    if let Some(c) = codes.as_deref_mut() {
+                        c[r..r + L].fill(ErrorCode::Ok as u8);
                     }
+                    r += L;
+                    continue;
                 }
                 let end = if whole { r + L } else { r + 1 };
                 for r in r..end {
@@ -185,10 +181,16 @@ where
 }
 
 /// A batched call as the driver sees it: the `L` samples from sample `i` on at once in lanes
-/// `S`, or `None` where the lanes cannot vouch for them; one sample through the scalar path.
+/// `S`, written into rows r..r + L of the chunk's `K` outputs, or `false` (nothing written)
+/// where the lanes cannot vouch for them; one sample through the scalar path.
 trait Rows<const W: usize>: Sync {
-    /// Samples i..i + L in lanes, or `None`.
-    fn group<S: Lanes<L>, const L: usize>(&self, i: usize) -> Option<[[f64; W]; L]>;
+    /// Samples i..i + L in lanes into rows r.., or `false`.
+    fn group<S: Lanes<L>, const L: usize, const K: usize>(
+        &self,
+        i: usize,
+        outs: &mut [&mut [f64]; K],
+        r: usize,
+    ) -> bool;
     /// Sample i through the scalar path, or its error.
     fn one(&self, i: usize) -> Result<[f64; W], Error>;
 }
@@ -202,8 +204,13 @@ struct KernelRows<'a, Kn, const NI: usize> {
 
 impl<Kn: Kernel<NI, W>, const NI: usize, const W: usize> Rows<W> for KernelRows<'_, Kn, NI> {
     #[inline(always)]
-    fn group<S: Lanes<L>, const L: usize>(&self, i: usize) -> Option<[[f64; W]; L]> {
-        self.mechanism.lanes::<S, Kn, NI, W, L>(self.kernel, self.inputs.map(|a| &a[3 * i..3 * (i + L)]))
+    fn group<S: Lanes<L>, const L: usize, const K: usize>(
+        &self,
+        i: usize,
+        outs: &mut [&mut [f64]; K],
+        r: usize,
+    ) -> bool {
+        self.mechanism.lanes::<S, Kn, NI, W, K, L>(self.kernel, self.inputs.map(|a| &a[3 * i..3 * (i + L)]), outs, r)
     }
     #[inline(always)]
     fn one(&self, i: usize) -> Result<[f64; W], Error> {
@@ -228,12 +235,23 @@ impl InverseKinematicsRows<'_> {
 
 impl Rows<3> for InverseKinematicsRows<'_> {
     #[inline(always)]
-    fn group<S: Lanes<L>, const L: usize>(&self, i: usize) -> Option<[[f64; 3]; L]> {
+    fn group<S: Lanes<L>, const L: usize, const K: usize>(
+        &self,
+        i: usize,
+        outs: &mut [&mut [f64]; K],
+        r: usize,
+    ) -> bool {
         let mut branch = [Branch::default(); L];
         for (j, b) in branch.iter_mut().enumerate() {
             *b = self.branch(i + j);
         }
-        self.mechanism.inverse_kinematics_lanes::<S, L>(&self.x[3 * i..3 * (i + L)], &branch, self.assembly)
+        match self.mechanism.inverse_kinematics_lanes::<S, L>(&self.x[3 * i..3 * (i + L)], &branch, self.assembly) {
+            Some(q) => {
+                outs[0][3 * r..3 * (r + L)].copy_from_slice(q.as_flattened());
+                true
+            }
+            None => false,
+        }
     }
     #[inline(always)]
     fn one(&self, i: usize) -> Result<[f64; 3], Error> {
@@ -265,14 +283,14 @@ impl Mechanism {
                     widths,
                     Some(name),
                     on_error,
-                    |i| rows.group::<$s, $l>(i),
+                    |i, outs, r| rows.group::<$s, $l, K>(i, outs, r),
                     one,
                 )
             };
         }
         match self.simd_level() {
             Level::Scalar => {
-                drive::<NI, W, K, 1, Baseline, _, _>(inputs, outs, widths, Some(name), on_error, |_| None, one)
+                drive::<NI, W, K, 1, Baseline, _, _>(inputs, outs, widths, Some(name), on_error, |_, _, _| false, one)
             }
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
             Level::Avx2 => at!(F4, 4, Avx2),
@@ -346,15 +364,18 @@ impl Mechanism {
         ok.then_some(rows)
     }
 
-    /// `kernel` on the `L` samples of `block` (3L values per input) at once, or `None` if any
-    /// of them needs the scalar path: a non-finite input or result, or a configuration that
-    /// fails the checks of [`Kernel::LEVEL`].
+    /// `kernel` on the `L` samples of `block` (3L values per input) at once, written into rows
+    /// `r..r + L` of `outs`; `false` (and nothing written) if any of them needs the scalar
+    /// path: a non-finite input or result, or a configuration that fails the checks of
+    /// [`Kernel::LEVEL`].
     #[inline(always)]
-    fn lanes<S, Kn, const NI: usize, const W: usize, const L: usize>(
+    fn lanes<S, Kn, const NI: usize, const W: usize, const K: usize, const L: usize>(
         &self,
         kernel: &Kn,
         block: [&[f64]; NI],
-    ) -> Option<[[f64; W]; L]>
+        outs: &mut [&mut [f64]; K],
+        r: usize,
+    ) -> bool
     where
         S: Lanes<L>,
         Kn: Kernel<NI, W>,
@@ -366,7 +387,7 @@ impl Mechanism {
             }
         }
         if !finite {
-            return None;
+            return false;
         }
         let mut args = [Vector3::zeros(); NI];
         for (a, b) in args.iter_mut().zip(block) {
@@ -374,12 +395,24 @@ impl Mechanism {
         }
         let (c, fk) = Configuration::<S>::compute(self.params(), &args[0]);
         if !c.lanes_pass(self.params(), &fk, Kn::LEVEL, self.singular_tol()) {
-            return None;
+            return false;
         }
-        let out = kernel.eval(self.coefficients(), &c, &args).map(|v| v.to_array());
-        // transpose lanes to rows
-        let rows: [[f64; W]; L] = core::array::from_fn(|j| core::array::from_fn(|w| out[w][j]));
-        rows.iter().flatten().all(|v| v.is_finite()).then_some(rows)
+        let out = kernel.eval(self.coefficients(), &c, &args);
+        if !out.iter().all(|v| v.to_array().iter().all(|x| x.is_finite())) {
+            return false;
+        }
+        // lanes to rows
+        let mut at = 0;
+        for (o, &w) in outs.iter_mut().zip(Kn::WIDTHS) {
+            let rows = &mut o[w * r..w * (r + L)];
+            for (k, v) in out[at..at + w].iter().enumerate() {
+                for (j, x) in v.to_array().into_iter().enumerate() {
+                    rows[w * j + k] = x;
+                }
+            }
+            at += w;
+        }
+        true
     }
 
     /// Batched [`Mechanism::forward_kinematics`]: q (3N) → x (3N).
@@ -449,7 +482,7 @@ impl Mechanism {
             &[3],
             Some("q"),
             on_error,
-            |_| None,
+            |_, _, _| false,
             |i| self.branches_at(&row(q, i), &row(x, i)),
         )
     }
@@ -468,7 +501,7 @@ impl Mechanism {
             &[4],
             Some("q"),
             on_error,
-            |_| None,
+            |_, _, _| false,
             |i| self.margins_at(&row(q, i), &row(x, i)),
         )
     }
@@ -590,5 +623,40 @@ impl Mechanism {
         on_error: OnError<'_>,
     ) -> Result<usize, BatchError> {
         self.batch(&ForwardDynamics(model), [q, qd, tau], [qdd], on_error)
+    }
+
+    /// Batched [`Mechanism::inverse_dynamics_derivatives`]: (q, q̇, q̈) → ∂τ/∂q, ∂τ/∂q̇,
+    /// ∂τ/∂q̈ (9N each, row-major 3×3 blocks).
+    pub fn inverse_dynamics_derivatives_batch(
+        &self,
+        model: Model,
+        [q, qd, qdd]: [&[f64]; 3],
+        outs: [&mut [f64]; 3],
+        on_error: OnError<'_>,
+    ) -> Result<usize, BatchError> {
+        self.batch(&InverseDynamicsDerivatives(model), [q, qd, qdd], outs, on_error)
+    }
+
+    /// Batched [`Mechanism::forward_dynamics_derivatives`]: (q, q̇, τ) → ∂q̈/∂q, ∂q̈/∂q̇,
+    /// ∂q̈/∂τ (9N each, row-major 3×3 blocks).
+    pub fn forward_dynamics_derivatives_batch(
+        &self,
+        model: Model,
+        [q, qd, tau]: [&[f64]; 3],
+        outs: [&mut [f64]; 3],
+        on_error: OnError<'_>,
+    ) -> Result<usize, BatchError> {
+        self.batch(&ForwardDynamicsDerivatives(model), [q, qd, tau], outs, on_error)
+    }
+
+    /// Batched [`Mechanism::kinematics_derivatives`]: (q, q̇, q̈) → ∂x/∂q, ∂ẋ/∂q, ∂ẋ/∂q̇,
+    /// ∂ẍ/∂q, ∂ẍ/∂q̇, ∂ẍ/∂q̈ (9N each, row-major 3×3 blocks).
+    pub fn kinematics_derivatives_batch(
+        &self,
+        [q, qd, qdd]: [&[f64]; 3],
+        outs: [&mut [f64]; 6],
+        on_error: OnError<'_>,
+    ) -> Result<usize, BatchError> {
+        self.batch(&KinematicsDerivativesKernel, [q, qd, qdd], outs, on_error)
     }
 }

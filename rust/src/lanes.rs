@@ -7,7 +7,8 @@
 //! eight, so that all of them give the same bits.
 //!
 //! Every algorithm is written once over [`Lane`]; this module is the seam where wider SIMD
-//! lanes or dual numbers plug in.
+//! lanes plug in, and dual numbers ([`crate::dual::Dual`], generic over the lane) ride on
+//! whatever lanes exist.
 
 use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
 
@@ -32,6 +33,9 @@ pub trait Lane:
     fn tanh(self) -> Self;
     /// The sign, lane-wise: −1, +1, and 0 for ±0 (the exact Coulomb law's sign(0) = 0).
     fn sign(self) -> Self;
+    /// Lane-wise select: `a` in the lanes where self > 0, `b` elsewhere (NaN included); what
+    /// the non-smooth operations of [`crate::dual::Dual`] need.
+    fn if_positive(self, a: Self, b: Self) -> Self;
 }
 
 /// A [`Lane`] of `L` samples that the batched calls load from and store to row-major slices.
@@ -76,6 +80,14 @@ impl Lane for f64 {
     #[inline(always)]
     fn sign(self) -> Self {
         sign0(self)
+    }
+    #[inline(always)]
+    fn if_positive(self, a: Self, b: Self) -> Self {
+        if self > 0.0 {
+            a
+        } else {
+            b
+        }
     }
 }
 
@@ -163,6 +175,14 @@ macro_rules! lane_type {
             #[inline(always)]
             fn sign(self) -> Self {
                 self.map(sign0)
+            }
+            #[inline(always)]
+            fn if_positive(self, a: Self, b: Self) -> Self {
+                let mut out = a.0;
+                for (j, v) in out.iter_mut().enumerate() {
+                    *v = self.0[j].if_positive(a.0[j], b.0[j]);
+                }
+                $name(out)
             }
         }
 

@@ -3,6 +3,7 @@
 
 use nalgebra::Vector3;
 
+use super::derivatives::Tangent;
 use super::{Sink, Sum};
 use crate::kinematics::{Configuration, Motion};
 use crate::lanes::Lane;
@@ -51,4 +52,52 @@ pub(crate) fn basis<S: Lane>(
         sink.fx(&I_CE, i, 1.0, f_ce[i] + f_df[i]);
     }
     sink.fx(&I_PAR, 1, 1.0, theta_dd * inv_s);
+}
+
+/// The directional derivative of [`basis`] along the tangent `t` (q̈ fixed): the same terms,
+/// each value replaced by its derivative (the product rule; a change above must be mirrored
+/// here), without the terms that do not move along `t` (I_AC's).
+#[inline(always)]
+pub(crate) fn tangent<S: Lane>(
+    p: &Params,
+    c: &Configuration<S>,
+    m: &Motion<S>,
+    t: &Tangent<S>,
+    sink: &mut impl Sink<S>,
+) {
+    let (inv_a22, two) = (S::splat(1.0 / (p.a2() * p.a2())), S::splat(2.0));
+    let (x2, s, xd2, dxd2) = (c.x[1], c.s, m.xd[1], t.xd[1]);
+    let inv_s = S::splat(1.0) / s;
+    // θ̈_H = num/s, num = ẍ2 + x2 ẋ2²/s²; the term on x2 is θ̈_H/s
+    let num = m.xdd[1] + x2 * xd2 * xd2 * inv_s * inv_s;
+    let theta_dd = num * inv_s;
+    let mut d_par = (t.xdd[1] + x2 * two * xd2 * dxd2 * inv_s * inv_s) * inv_s * inv_s;
+
+    let distal = |r: &Vector3<S>, rd: Vector3<S>, rdd: Vector3<S>| (rdd + r * (rd.dot(&rd) * inv_a22)) * inv_a22;
+    let (vc, vd) = (m.xd - m.cd, m.xd - m.dd);
+    // δ of (r̈ + r |ṙ|²/a2²)/a2², without the δr term
+    let d_distal = |r: &Vector3<S>, rd: &Vector3<S>, drd: Vector3<S>, drdd: Vector3<S>| {
+        (drdd + r * (two * rd.dot(&drd) * inv_a22)) * inv_a22
+    };
+    let mut df_ce = d_distal(&c.u, &vc, t.xd - t.cd, t.xdd - t.cdd);
+    let mut df_df = d_distal(&c.w, &vd, t.xd - t.dd, t.xdd - t.ddd);
+    if t.moves() {
+        let (dx2, d_inv_s) = (t.x[1], -inv_s * inv_s * t.s);
+        let d_num = dx2 * xd2 * xd2 * inv_s * inv_s + x2 * xd2 * xd2 * two * inv_s * d_inv_s;
+        d_par += (d_num * inv_s + num * d_inv_s) * inv_s + theta_dd * d_inv_s;
+        df_ce += t.u * (vc.dot(&vc) * inv_a22 * inv_a22);
+        df_df += t.w * (vd.dot(&vd) * inv_a22 * inv_a22);
+    }
+    sink.kq(&I_CE, 1, 1.0, -m.tc.dot(&df_ce));
+    sink.kq(&I_CE, 2, 1.0, -m.td.dot(&df_df));
+    if t.along_c() {
+        sink.kq(&I_CE, 1, 1.0, -t.tc.dot(&distal(&c.u, vc, m.xdd - m.cdd)));
+    }
+    if t.along_d() {
+        sink.kq(&I_CE, 2, 1.0, -t.td.dot(&distal(&c.w, vd, m.xdd - m.ddd)));
+    }
+    for i in 0..3 {
+        sink.fx(&I_CE, i, 1.0, df_ce[i] + df_df[i]);
+    }
+    sink.fx(&I_PAR, 1, 1.0, d_par);
 }
