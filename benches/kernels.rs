@@ -120,11 +120,13 @@ fn floor_lanes<const L: usize>(q: &[f64], qd: &[f64], qdd: &[f64], out: &mut [f6
     }
 }
 
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn floor_avx2(q: &[f64], qd: &[f64], qdd: &[f64], out: &mut [f64]) {
     floor_lanes::<4>(q, qd, qdd, out)
 }
 
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 #[target_feature(enable = "avx2,fma,avx512f,avx512dq,avx512vl")]
 unsafe fn floor_avx512(q: &[f64], qd: &[f64], qdd: &[f64], out: &mut [f64]) {
     floor_lanes::<8>(q, qd, qdd, out)
@@ -135,11 +137,14 @@ fn floor_at(level: Level, q: &[f64], qd: &[f64], qdd: &[f64], out: &mut [f64]) {
     assert!(level.available());
     match level {
         Level::Scalar => floor_lanes::<1>(q, qd, qdd, out),
-        Level::Sse2 => floor_lanes::<4>(q, qd, qdd, out),
         // SAFETY: the CPU has AVX2 and FMA (Level::available's run-time detection, asserted)
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
         Level::Avx2 => unsafe { floor_avx2(q, qd, qdd, out) },
         // SAFETY: the CPU has AVX-512F/DQ/VL, AVX2 and FMA (Level::available, asserted)
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
         Level::Avx512 => unsafe { floor_avx512(q, qd, qdd, out) },
+        // Sse2, and elsewhere than on x86 the levels that never are available
+        _ => floor_lanes::<4>(q, qd, qdd, out),
     }
 }
 

@@ -253,11 +253,12 @@ def test_a_motion_that_never_moves_q1_names_what_it_cannot_identify() -> None:
 
 def test_a_mirror_symmetric_motion_cannot_separate_the_central_limb() -> None:
     """Simulation 1 moves q2 and q3 alike: x2 = 0, the parallelogram never swings, and m4R,
-    m5R, m6R act only as one mass on q1. Breaking the symmetry by 1e-6 rad gives a finite
-    condition number over the limit, which the caller may raise."""
+    m5R, m6R act only as one mass on q1 (the condition number of that exactly singular case is
+    round-off: 1e16-1e19). Breaking the symmetry by 1e-6 rad gives a finite condition number
+    over the limit, which the caller may raise."""
     t = np.arange(10001) * 1e-3
     mech = asymbot.Mechanism(asymbot.Params.paper().replace(fv1=1.0, fc2=0.1))
-    for eps, match in ((0.0, r"8\.\d+e\+17, 8\.\d+e\+11 times"), (1e-6, r"1\.0\de\+07, 10\.\d times")):
+    for eps, match in ((0.0, r"\d\.\d+e\+1[6-9], \d\.\d+e\+1[0-3] times"), (1e-6, r"1\.0\de\+07, 10\.\d times")):
         q, qd, qdd = paper.joint_trajectory(t, (2.0, 5.0, 5.0))
         q[:, 2] += eps * np.sin(7 * t)
         qd[:, 2] += 7 * eps * np.cos(7 * t)

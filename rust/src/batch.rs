@@ -212,7 +212,8 @@ impl<Kn: Kernel<NI, W>, const NI: usize, const W: usize> Rows<W> for KernelRows<
     ) -> bool {
         self.mechanism.lanes::<S, Kn, NI, W, K, L>(self.kernel, self.inputs.map(|a| &a[3 * i..3 * (i + L)]), outs, r)
     }
-    #[inline(always)]
+    // one scalar copy shared by every level's driver (not inlined into each: compile time)
+    #[inline(never)]
     fn one(&self, i: usize) -> Result<[f64; W], Error> {
         self.mechanism.run(self.kernel, self.inputs.map(|a| row(a, i)))
     }
@@ -253,7 +254,7 @@ impl Rows<3> for InverseKinematicsRows<'_> {
             None => false,
         }
     }
-    #[inline(always)]
+    #[inline(never)]
     fn one(&self, i: usize) -> Result<[f64; 3], Error> {
         let q = self.mechanism.inverse_kinematics_on(&row(self.x, i), self.branch(i), self.assembly)?;
         Ok([q[0], q[1], q[2]])

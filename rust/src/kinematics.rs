@@ -420,10 +420,14 @@ impl<S: Lane> Configuration<S> {
         let (r2, h2, d2) = (fk.r2.to_array(), fk.h2.to_array(), fk.d2.to_array());
         let (x2, det, s) = (self.x[1].to_array(), self.det_jx.to_array(), self.s.to_array());
         let (j2, j3) = (self.jq[1].to_array(), self.jq[2].to_array());
-        (0..L).all(|j| {
+        // every lane, without short-circuit, in a plain loop: inlined into the batch's
+        // target-feature code, the error values unused and dropped
+        let mut pass = true;
+        for j in 0..L {
             let fk = Fk { r2: r2[j], h2: h2[j], d2: d2[j] };
-            check_values(p, level, tol, fk, [x2[j], det[j], s[j]], [j2[j], j3[j]]).is_ok()
-        })
+            pass &= check_values(p, level, tol, fk, [x2[j], det[j], s[j]], [j2[j], j3[j]]).is_ok();
+        }
+        pass
     }
 
     /// The normalized singularity margins, the one definition used everywhere:
