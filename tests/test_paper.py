@@ -280,10 +280,12 @@ def test_det_jx_zero_table1(p):
     D = np.array([0.0, p.L + p.a1 * math.cos(q[2]), p.a1 * math.sin(q[2])])
     assert np.linalg.norm(x - [0, p.l, 0] - C) == pytest.approx(p.a2, abs=1e-12)
     assert np.linalg.norm(x + [0, p.l, 0] - D) == pytest.approx(p.a2, abs=1e-12)
-    # coincident elbow circles q2 = q3 = -120 deg: in the working mode, but above the base
+    # coincident elbow circles q2 = q3 = ±120 deg: in the working mode, but above the base (the
+    # two mirror images have the same margin to round-off: the example may be either)
     c0 = r["coincident"][0]
     assert c0["found"] and not c0["found_below_base"]
-    np.testing.assert_allclose(c0["example_q"][1:], [-2 * math.pi / 3] * 2)
+    np.testing.assert_allclose(np.abs(c0["example_q"][1:]), [2 * math.pi / 3] * 2)
+    assert c0["example_q"][1] == c0["example_q"][2]
 
 
 def test_det_jx_condition_involves_L_minus_l(p):
