@@ -108,7 +108,7 @@ impl std::error::Error for UnknownLevel {}
 impl std::error::Error for Unavailable {}
 
 /// The default level: `avx2` where the CPU has it, else `sse2`. Not `avx512` even where the
-/// CPU has it: eight lanes measured 1.1–1.9 × slower a sample than four in AVX2 on this
+/// CPU has it: eight lanes took 0.9–1.5 × the time of four in AVX2 for the dynamics on this
 /// project's Xeon (docs/performance.md); `ASYMBOT_SIMD=avx512` or
 /// [`crate::Mechanism::with_simd_level`] selects it.
 pub fn best() -> Level {
