@@ -109,24 +109,14 @@ macro_rules! lane_type {
         #[repr(C, align($align))]
         pub struct $name(pub [f64; $l]);
 
-        // plain loops, not `array::map`/`from_fn`, so that nothing escapes inlining into the
-        // batch driver's target-feature functions
         impl $name {
             #[inline(always)]
             fn map(self, f: impl Fn(f64) -> f64) -> Self {
-                let mut out = self.0;
-                for v in &mut out {
-                    *v = f(*v);
-                }
-                $name(out)
+                $name(core::array::from_fn(|j| f(self.0[j])))
             }
             #[inline(always)]
             fn zip(self, o: Self, f: impl Fn(f64, f64) -> f64) -> Self {
-                let mut out = self.0;
-                for (v, b) in out.iter_mut().zip(o.0) {
-                    *v = f(*v, b);
-                }
-                $name(out)
+                $name(core::array::from_fn(|j| f(self.0[j], o.0[j])))
             }
         }
 
