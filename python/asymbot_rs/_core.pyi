@@ -32,6 +32,8 @@ __all__ = [
     "WorkspaceError",
     "__version__",
     "complete_params",
+    "simd_level",
+    "simd_levels",
 ]
 
 __version__: str
@@ -49,6 +51,8 @@ class WorkspaceError(AsymbotError): ...
 class SingularityError(AsymbotError): ...
 
 def complete_params(mapping: Mapping[str, float | None] | None = None) -> dict[str, float]: ...
+def simd_level() -> Literal["scalar", "sse2", "avx2", "avx512"]: ...
+def simd_levels() -> list[str]: ...
 
 _Array = npt.ArrayLike
 _F64 = npt.NDArray[np.float64]

@@ -1,9 +1,10 @@
 //! Batched calls over N samples stored row-major in flat slices (N×3 → 3N values), as numpy
 //! lays out (N, 3) arrays. With the `parallel` feature, large batches are split over all
-//! cores. Samples are computed four at a time through the lane-generic kernels of
-//! [`crate::mechanism`]; a group with a sample the four-lane path cannot vouch for goes
-//! through the scalar path sample by sample, which computes it or names its error, so the
-//! batched results equal the scalar calls' exactly.
+//! cores. Samples are computed four or eight at a time through the lane-generic kernels of
+//! [`crate::mechanism`], compiled for the SIMD level chosen at run time ([`crate::simd`]);
+//! a group with a sample the lanes cannot vouch for goes through the scalar path sample by
+//! sample, which computes it or names its error, so the batched results equal the scalar
+//! calls' exactly, at every level.
 //!
 //! What happens at a failing sample is the caller's choice ([`OnError`]): stop with the
 //! index of the first bad sample, or mask it (NaN outputs and an [`ErrorCode`] per sample)
@@ -17,13 +18,16 @@ use nalgebra::Vector3;
 
 use crate::dynamics::Model;
 use crate::error::{BatchError, Error, ErrorCode, Input};
-use crate::kinematics::{Assembly, Branch, Configuration};
-use crate::lanes::{Lanes, F4};
+use crate::kinematics::{self, Assembly, Branch, Configuration, Fk};
+use crate::lanes::{Lanes, F4, F8};
 use crate::mechanism::{
     BiasForces, Branches, DynamicsTerms, ForwardDynamics, ForwardDynamicsDerivatives, GravityForces, InverseDynamics,
     InverseDynamicsDerivatives, Jacobians, JointAccelerations, JointRates, Kernel, KinematicsDerivativesKernel,
     Margins, MassMatrix, Mechanism, Motion, Position, RegressorKernel, TaskJacobian,
 };
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+use crate::simd::{Avx2, Avx512};
+use crate::simd::{Baseline, Isa, Level};
 
 /// Below this many samples a batch runs on the calling thread only.
 pub const PARALLEL_THRESHOLD: usize = 4096;
@@ -57,7 +61,7 @@ pub fn map_rows<const NI: usize, const W: usize, F>(
 where
     F: Fn([Vector3<f64>; NI]) -> Result<[f64; W], Error> + Sync,
 {
-    drive::<NI, W, 1, 1, _, _>(
+    drive::<NI, W, 1, 1, Baseline, _, _>(
         inputs,
         [out],
         &[W],
@@ -71,10 +75,10 @@ where
 
 /// The batch driver: rows `i` of the inputs go in groups of `L` through `group(i, outs, r)`,
 /// which writes them into rows r.. of the chunk's outputs `outs` or declines with `false`
-/// (writing nothing), and otherwise one by one through `one(i)`. Each row of `W` values is
-/// the concatenation of the `K` outputs, of `widths` values each. A [`BatchError`] names the
-/// failing sample's first input as `name`.
-fn drive<const NI: usize, const W: usize, const K: usize, const L: usize, G, R>(
+/// (writing nothing), and otherwise one by one through `one(i)`, each chunk compiled for the
+/// instruction set `I`. Each row of `W` values is the concatenation of the `K` outputs, of
+/// `widths` values each. A [`BatchError`] names the failing sample's first input as `name`.
+fn drive<const NI: usize, const W: usize, const K: usize, const L: usize, I: Isa, G, R>(
     inputs: [&[f64]; NI],
     outs: [&mut [f64]; K],
     widths: &[usize],
@@ -106,39 +110,42 @@ where
         }
     };
     // one chunk of consecutive rows, from row `start` on
+    // compiled for the instruction set I (the group evaluation inlined into it)
     let run = |start: usize, mut outs: [&mut [f64]; K], mut codes: Option<&mut [u8]>| -> Result<usize, BatchError> {
-        let rows = outs[0].len() / widths[0];
-        let (mut r, mut failed) = (0, 0);
-        while r < rows {
-            let whole = L > 1 && r + L <= rows;
-            if whole && group(start + r, &mut outs, r) {
-                if let Some(c) = codes.as_deref_mut() {
-                    c[r..r + L].fill(ErrorCode::Ok as u8);
+        I::run(|| {
+            let rows = outs[0].len() / widths[0];
+            let (mut r, mut failed) = (0, 0);
+            while r < rows {
+                let whole = L > 1 && r + L <= rows;
+                if whole && group(start + r, &mut outs, r) {
+                    if let Some(c) = codes.as_deref_mut() {
+                        c[r..r + L].fill(ErrorCode::Ok as u8);
+                    }
+                    r += L;
+                    continue;
                 }
-                r += L;
-                continue;
-            }
-            let end = if whole { r + L } else { r + 1 };
-            for r in r..end {
-                let (res, code) = match one(start + r) {
-                    Ok(res) => (res, ErrorCode::Ok),
-                    Err(error) => match codes {
-                        None => {
-                            let input = name.zip(inputs.first()).map(|(n, a)| Input::new(n, &row(a, start + r)));
-                            return Err(BatchError { index: start + r, input, error });
-                        }
-                        Some(_) => ([f64::NAN; W], error.code()),
-                    },
-                };
-                put(&mut outs, r, &res);
-                if let Some(c) = codes.as_deref_mut() {
-                    c[r] = code as u8;
-                    failed += usize::from(code != ErrorCode::Ok);
+                let end = if whole { r + L } else { r + 1 };
+                for r in r..end {
+                    let (res, code) = match one(start + r) {
+                        Ok(res) => (res, ErrorCode::Ok),
+                        Err(error) => match codes {
+                            None => {
+                                let input = name.zip(inputs.first()).map(|(n, a)| Input::new(n, &row(a, start + r)));
+                                return Err(BatchError { index: start + r, input, error });
+                            }
+                            Some(_) => ([f64::NAN; W], error.code()),
+                        },
+                    };
+                    put(&mut outs, r, &res);
+                    if let Some(c) = codes.as_deref_mut() {
+                        c[r] = code as u8;
+                        failed += usize::from(code != ErrorCode::Ok);
+                    }
                 }
+                r = end;
             }
-            r = end;
-        }
-        Ok(failed)
+            Ok(failed)
+        })
     };
     #[cfg(feature = "parallel")]
     if n >= PARALLEL_THRESHOLD && rayon::current_num_threads() > 1 {
@@ -173,10 +180,130 @@ where
     run(0, outs, codes)
 }
 
+/// A batched call as the driver sees it: the `L` samples from sample `i` on at once in lanes
+/// `S`, written into rows r..r + L of the chunk's `K` outputs, or `false` (nothing written)
+/// where the lanes cannot vouch for them; one sample through the scalar path.
+trait Rows<const W: usize>: Sync {
+    /// Samples i..i + L in lanes into rows r.., or `false`.
+    fn group<S: Lanes<L>, const L: usize, const K: usize>(
+        &self,
+        i: usize,
+        outs: &mut [&mut [f64]; K],
+        r: usize,
+    ) -> bool;
+    /// Sample i through the scalar path, or its error.
+    fn one(&self, i: usize) -> Result<[f64; W], Error>;
+}
+
+/// A [`Kernel`] over the `NI` inputs.
+struct KernelRows<'a, Kn, const NI: usize> {
+    mechanism: &'a Mechanism,
+    kernel: &'a Kn,
+    inputs: [&'a [f64]; NI],
+}
+
+impl<Kn: Kernel<NI, W>, const NI: usize, const W: usize> Rows<W> for KernelRows<'_, Kn, NI> {
+    #[inline(always)]
+    fn group<S: Lanes<L>, const L: usize, const K: usize>(
+        &self,
+        i: usize,
+        outs: &mut [&mut [f64]; K],
+        r: usize,
+    ) -> bool {
+        self.mechanism.lanes::<S, Kn, NI, W, K, L>(self.kernel, self.inputs.map(|a| &a[3 * i..3 * (i + L)]), outs, r)
+    }
+    // one scalar copy shared by every level's driver (not inlined into each: compile time)
+    #[inline(never)]
+    fn one(&self, i: usize) -> Result<[f64; W], Error> {
+        self.mechanism.run(self.kernel, self.inputs.map(|a| row(a, i)))
+    }
+}
+
+/// Inverse kinematics of x on the branches `branch` (one, or one per sample).
+struct InverseKinematicsRows<'a> {
+    mechanism: &'a Mechanism,
+    x: &'a [f64],
+    branch: &'a [Branch],
+    assembly: Assembly,
+}
+
+impl InverseKinematicsRows<'_> {
+    #[inline(always)]
+    fn branch(&self, i: usize) -> Branch {
+        self.branch[if self.branch.len() == 1 { 0 } else { i }]
+    }
+}
+
+impl Rows<3> for InverseKinematicsRows<'_> {
+    #[inline(always)]
+    fn group<S: Lanes<L>, const L: usize, const K: usize>(
+        &self,
+        i: usize,
+        outs: &mut [&mut [f64]; K],
+        r: usize,
+    ) -> bool {
+        let mut branch = [Branch::default(); L];
+        for (j, b) in branch.iter_mut().enumerate() {
+            *b = self.branch(i + j);
+        }
+        match self.mechanism.inverse_kinematics_lanes::<S, L>(&self.x[3 * i..3 * (i + L)], &branch, self.assembly) {
+            Some(q) => {
+                outs[0][3 * r..3 * (r + L)].copy_from_slice(q.as_flattened());
+                true
+            }
+            None => false,
+        }
+    }
+    #[inline(never)]
+    fn one(&self, i: usize) -> Result<[f64; 3], Error> {
+        let q = self.mechanism.inverse_kinematics_on(&row(self.x, i), self.branch(i), self.assembly)?;
+        Ok([q[0], q[1], q[2]])
+    }
+}
+
 impl Mechanism {
-    /// Runs `kernel` over a batch into the `K` outputs of its [`Kernel::WIDTHS`]: four
-    /// samples at a time in [`F4`] lanes, the scalar [`Mechanism::run`] for any group the
-    /// lanes cannot vouch for.
+    /// Runs `rows` over a batch into the `K` outputs of `widths` values a row, at the SIMD
+    /// level of [`Mechanism::simd_level`]: [`F4`] or [`F8`] lanes compiled for its
+    /// instruction set, the scalar path for any group the lanes cannot vouch for (and for
+    /// every sample at [`Level::Scalar`]).
+    fn dispatch<R: Rows<W>, const NI: usize, const W: usize, const K: usize>(
+        &self,
+        rows: &R,
+        inputs: [&[f64]; NI],
+        outs: [&mut [f64]; K],
+        widths: &[usize],
+        name: &'static str,
+        on_error: OnError<'_>,
+    ) -> Result<usize, BatchError> {
+        let one = |i| rows.one(i);
+        macro_rules! at {
+            ($s:ty, $l:literal, $isa:ty) => {
+                drive::<NI, W, K, $l, $isa, _, _>(
+                    inputs,
+                    outs,
+                    widths,
+                    Some(name),
+                    on_error,
+                    |i, outs, r| rows.group::<$s, $l, K>(i, outs, r),
+                    one,
+                )
+            };
+        }
+        match self.simd_level() {
+            Level::Scalar => {
+                drive::<NI, W, K, 1, Baseline, _, _>(inputs, outs, widths, Some(name), on_error, |_, _, _| false, one)
+            }
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            Level::Avx2 => at!(F4, 4, Avx2),
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            Level::Avx512 => at!(F8, 8, Avx512),
+            // Sse2, and elsewhere than on x86 the levels that never are available
+            _ => at!(F4, 4, Baseline),
+        }
+    }
+
+    /// Runs `kernel` over a batch into the `K` outputs of its [`Kernel::WIDTHS`] (see
+    /// [`Mechanism::dispatch`]).
     fn batch<Kn, const NI: usize, const W: usize, const K: usize>(
         &self,
         kernel: &Kn,
@@ -187,15 +314,55 @@ impl Mechanism {
     where
         Kn: Kernel<NI, W>,
     {
-        drive::<NI, W, K, 4, _, _>(
-            inputs,
-            outs,
-            Kn::WIDTHS,
-            Some(Kn::INPUTS[0]),
-            on_error,
-            |i, outs, r| self.lanes::<F4, Kn, NI, W, K, 4>(kernel, inputs.map(|a| &a[3 * i..3 * (i + 4)]), outs, r),
-            |i| self.run(kernel, inputs.map(|a| row(a, i))),
-        )
+        let rows = KernelRows { mechanism: self, kernel, inputs };
+        self.dispatch(&rows, inputs, outs, Kn::WIDTHS, Kn::INPUTS[0], on_error)
+    }
+
+    /// Inverse kinematics of the `L` positions of `block` (3L values) on `branch` at once, or
+    /// `None` if any of them needs the scalar path: a non-finite x, a limb that does not
+    /// reach, or (with [`Assembly::Working`]) a forward kinematics that fails or lands
+    /// elsewhere (the other assembly mode). The same arithmetic as the scalar
+    /// [`crate::kinematics::inverse_kinematics_on`].
+    #[inline(always)]
+    fn inverse_kinematics_lanes<S: Lanes<L>, const L: usize>(
+        &self,
+        block: &[f64],
+        branch: &[Branch; L],
+        assembly: Assembly,
+    ) -> Option<[[f64; 3]; L]> {
+        let p = self.params();
+        let (mut x, mut ok) = ([Vector3::zeros(); L], true);
+        for (j, xj) in x.iter_mut().enumerate() {
+            *xj = row(block, j);
+            ok &= xj[0].is_finite() & xj[1].is_finite() & xj[2].is_finite();
+        }
+        if !ok {
+            return None;
+        }
+        let ([q2, q3], [left, right]) = kinematics::limb_angles(p, &x, branch);
+        let mut rows = [[0.0; 3]; L];
+        for j in 0..L {
+            ok &= kinematics::reaches(left[j]) & kinematics::reaches(right[j]);
+            rows[j] = [x[j][0], q2[j], q3[j]];
+        }
+        if !ok {
+            return None;
+        }
+        if assembly == Assembly::Working {
+            let flat = rows.as_flattened();
+            let q = Vector3::new(S::load(flat, 3, 0), S::load(flat, 3, 1), S::load(flat, 3, 2));
+            let (c, fk) = Configuration::<S>::compute(p, &q);
+            let (r2, h2, d2) = (fk.r2.to_array(), fk.h2.to_array(), fk.d2.to_array());
+            let fx = [c.x[0].to_array(), c.x[1].to_array(), c.x[2].to_array()];
+            for j in 0..L {
+                let distance = (Vector3::new(fx[0][j], fx[1][j], fx[2][j]) - x[j]).norm();
+                // the negation of the scalar call's refusal, `distance > tol`
+                #[allow(clippy::neg_cmp_op_on_partial_ord)]
+                let near = !(distance > kinematics::OTHER_MODE_TOL * (1.0 + x[j].norm()));
+                ok &= Fk { r2: r2[j], h2: h2[j], d2: d2[j] }.check(p).is_ok() && near;
+            }
+        }
+        ok.then_some(rows)
     }
 
     /// `kernel` on the `L` samples of `block` (3L values per input) at once, written into rows
@@ -214,10 +381,19 @@ impl Mechanism {
         S: Lanes<L>,
         Kn: Kernel<NI, W>,
     {
-        if !block.iter().all(|b| b.iter().all(|v| v.is_finite())) {
+        let mut finite = true;
+        for b in block {
+            for v in b {
+                finite &= v.is_finite();
+            }
+        }
+        if !finite {
             return false;
         }
-        let args = block.map(|b| Vector3::from_fn(|k, _| S::load(b, 3, k)));
+        let mut args = [Vector3::zeros(); NI];
+        for (a, b) in args.iter_mut().zip(block) {
+            *a = Vector3::new(S::load(b, 3, 0), S::load(b, 3, 1), S::load(b, 3, 2));
+        }
         let (c, fk) = Configuration::<S>::compute(self.params(), &args[0]);
         if !c.lanes_pass(self.params(), &fk, Kn::LEVEL, self.singular_tol()) {
             return false;
@@ -260,7 +436,7 @@ impl Mechanism {
         self.batch(&Motion, [q, qd, qdd], outs, on_error)
     }
 
-    /// Batched [`Mechanism::inverse_kinematics_in`]: x (3N) → q (3N), one sample at a time.
+    /// Batched [`Mechanism::inverse_kinematics_in`]: x (3N) → q (3N).
     pub fn inverse_kinematics_batch(
         &self,
         x: &[f64],
@@ -272,7 +448,7 @@ impl Mechanism {
     }
 
     /// Batched [`Mechanism::inverse_kinematics_on`]: x (3N) → q (3N) on `branch`, one branch
-    /// for every sample (length 1) or one per sample (length N), one sample at a time.
+    /// for every sample (length 1) or one per sample (length N).
     ///
     /// # Panics
     /// Also if `branch` holds neither 1 nor N branches.
@@ -285,16 +461,8 @@ impl Mechanism {
         on_error: OnError<'_>,
     ) -> Result<usize, BatchError> {
         assert!(branch.len() == 1 || 3 * branch.len() == x.len(), "one branch, or one per sample");
-        let at = |i: usize| branch[if branch.len() == 1 { 0 } else { i }];
-        drive::<1, 3, 1, 1, _, _>(
-            [x],
-            [q],
-            &[3],
-            Some("x"),
-            on_error,
-            |_, _, _| false,
-            |i| self.inverse_kinematics_on(&row(x, i), at(i), assembly).map(|q| [q[0], q[1], q[2]]),
-        )
+        let rows = InverseKinematicsRows { mechanism: self, x, branch, assembly };
+        self.dispatch(&rows, [x], [q], &[3], "x", on_error)
     }
 
     /// Batched [`Mechanism::branches`]: q (3N) → the signs of J_q22, J_q33 and det Jx (3N).
@@ -309,7 +477,7 @@ impl Mechanism {
         signs: &mut [f64],
         on_error: OnError<'_>,
     ) -> Result<usize, BatchError> {
-        drive::<2, 3, 1, 1, _, _>(
+        drive::<2, 3, 1, 1, Baseline, _, _>(
             [q, x],
             [signs],
             &[3],
@@ -328,7 +496,7 @@ impl Mechanism {
         margins: &mut [f64],
         on_error: OnError<'_>,
     ) -> Result<usize, BatchError> {
-        drive::<2, 4, 1, 1, _, _>(
+        drive::<2, 4, 1, 1, Baseline, _, _>(
             [q, x],
             [margins],
             &[4],

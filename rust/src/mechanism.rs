@@ -13,6 +13,7 @@ use crate::error::{finite, Error};
 use crate::kinematics::{self, Assembly, Branch, Configuration, Level, DEFAULT_SINGULAR_TOL};
 use crate::lanes::Lane;
 use crate::params::{Params, P};
+use crate::simd;
 
 /// The regressor Y of [`Mechanism::regressor`]: 3 actuators × [`P`] standard parameters.
 pub type Regressor = SMatrix<f64, 3, P>;
@@ -25,6 +26,8 @@ pub type Regressor = SMatrix<f64, 3, P>;
 pub struct Mechanism {
     coefficients: Coefficients,
     singular_tol: f64,
+    /// the SIMD level of the batched calls, if not [`simd::level`]
+    simd: Option<simd::Level>,
 }
 
 /// (x, ẋ, ẍ) of the end effector.
@@ -109,6 +112,7 @@ impl Kernel<1, 3> for Position {
     const INPUTS: [&'static str; 1] = ["q"];
     const WIDTHS: &'static [usize] = &[3];
     const QUANTITY: &'static str = "x";
+    #[inline(always)]
     fn eval<S: Lane>(&self, _: &Coefficients, c: &Configuration<S>, _: &[Vector3<S>; 1]) -> [S; 3] {
         v3(c.x)
     }
@@ -121,6 +125,7 @@ impl Kernel<3, 9> for Motion {
     const INPUTS: [&'static str; 3] = ["q", "qd", "qdd"];
     const WIDTHS: &'static [usize] = &[3, 3, 3];
     const QUANTITY: &'static str = "xd, xdd";
+    #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 9] {
         let m = c.motion(k.params(), &a[1], &a[2]);
         cat(&[&v3(c.x), &v3(m.xd), &v3(m.xdd)])
@@ -134,6 +139,7 @@ impl Kernel<1, 18> for Jacobians {
     const INPUTS: [&'static str; 1] = ["q"];
     const WIDTHS: &'static [usize] = &[9, 9];
     const QUANTITY: &'static str = "Jx, Jq";
+    #[inline(always)]
     fn eval<S: Lane>(&self, _: &Coefficients, c: &Configuration<S>, _: &[Vector3<S>; 1]) -> [S; 18] {
         let (o, z) = (S::splat(1.0), S::zero());
         let (u, w, jq) = (c.u, c.w, c.jq);
@@ -148,6 +154,7 @@ impl Kernel<1, 4> for Margins {
     const INPUTS: [&'static str; 1] = ["q"];
     const WIDTHS: &'static [usize] = &[4];
     const QUANTITY: &'static str = "margins";
+    #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, _: &[Vector3<S>; 1]) -> [S; 4] {
         c.margins(k.params())
     }
@@ -162,6 +169,7 @@ impl Kernel<1, 3> for Branches {
     const INPUTS: [&'static str; 1] = ["q"];
     const WIDTHS: &'static [usize] = &[3];
     const QUANTITY: &'static str = "branches";
+    #[inline(always)]
     fn eval<S: Lane>(&self, _: &Coefficients, c: &Configuration<S>, _: &[Vector3<S>; 1]) -> [S; 3] {
         [c.jq[1].sign(), c.jq[2].sign(), c.det_jx.sign()]
     }
@@ -174,6 +182,7 @@ impl Kernel<1, 9> for TaskJacobian {
     const INPUTS: [&'static str; 1] = ["q"];
     const WIDTHS: &'static [usize] = &[9];
     const QUANTITY: &'static str = "J";
+    #[inline(always)]
     fn eval<S: Lane>(&self, _: &Coefficients, c: &Configuration<S>, _: &[Vector3<S>; 1]) -> [S; 9] {
         m9(c.jxq())
     }
@@ -186,6 +195,7 @@ impl Kernel<2, 3> for JointRates {
     const INPUTS: [&'static str; 2] = ["q", "xd"];
     const WIDTHS: &'static [usize] = &[3];
     const QUANTITY: &'static str = "qd";
+    #[inline(always)]
     fn eval<S: Lane>(&self, _: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 2]) -> [S; 3] {
         let xd = &a[1];
         [xd[0], c.u.dot(xd) / c.jq[1], c.w.dot(xd) / c.jq[2]]
@@ -200,6 +210,7 @@ impl Kernel<3, 3> for JointAccelerations {
     const INPUTS: [&'static str; 3] = ["q", "qd", "xdd"];
     const WIDTHS: &'static [usize] = &[3];
     const QUANTITY: &'static str = "qdd";
+    #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 3] {
         let (qd, xdd) = (&a[1], &a[2]);
         let [cp, cpp, dp, dpp] = c.elbow_derivatives(k.params());
@@ -233,6 +244,7 @@ impl Kernel<1, 9> for MassMatrix {
     const INPUTS: [&'static str; 1] = ["q"];
     const WIDTHS: &'static [usize] = &[9];
     const QUANTITY: &'static str = "M";
+    #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, _: &[Vector3<S>; 1]) -> [S; 9] {
         m9(dynamics::mass_matrix(k, self.0, c))
     }
@@ -245,6 +257,7 @@ impl Kernel<2, 3> for BiasForces {
     const INPUTS: [&'static str; 2] = ["q", "qd"];
     const WIDTHS: &'static [usize] = &[3];
     const QUANTITY: &'static str = "h";
+    #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 2]) -> [S; 3] {
         v3(dynamics::bias_forces(k, self.0, c, &a[1]))
     }
@@ -257,6 +270,7 @@ impl Kernel<2, 12> for DynamicsTerms {
     const INPUTS: [&'static str; 2] = ["q", "qd"];
     const WIDTHS: &'static [usize] = &[9, 3];
     const QUANTITY: &'static str = "M, h";
+    #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 2]) -> [S; 12] {
         cat(&[&m9(dynamics::mass_matrix(k, self.0, c)), &v3(dynamics::bias_forces(k, self.0, c, &a[1]))])
     }
@@ -269,6 +283,7 @@ impl Kernel<1, 3> for GravityForces {
     const INPUTS: [&'static str; 1] = ["q"];
     const WIDTHS: &'static [usize] = &[3];
     const QUANTITY: &'static str = "G";
+    #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, _: &[Vector3<S>; 1]) -> [S; 3] {
         let z = Vector3::zeros();
         v3(dynamics::inverse_dynamics(k, self.0, c, &z, &z))
@@ -295,6 +310,7 @@ impl Kernel<3, 3> for ForwardDynamics {
     const INPUTS: [&'static str; 3] = ["q", "qd", "tau"];
     const WIDTHS: &'static [usize] = &[3];
     const QUANTITY: &'static str = "qdd";
+    #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 3] {
         v3(dynamics::forward_dynamics(k, self.0, c, &a[1], &a[2]))
     }
@@ -310,6 +326,7 @@ impl Kernel<3, 27> for InverseDynamicsDerivatives {
     const INPUTS: [&'static str; 3] = ["q", "qd", "qdd"];
     const WIDTHS: &'static [usize] = &[9, 9, 9];
     const QUANTITY: &'static str = "dtau_dq, dtau_dqd, dtau_dqdd";
+    #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 27] {
         let (dq, dqd, dqdd) = dynamics::derivatives::inverse_dynamics_derivatives(k, self.0, c, &a[1], &a[2]);
         cat(&[&m9(dq), &m9(dqd), &m9(dqdd)])
@@ -323,6 +340,7 @@ impl Kernel<3, 27> for ForwardDynamicsDerivatives {
     const INPUTS: [&'static str; 3] = ["q", "qd", "tau"];
     const WIDTHS: &'static [usize] = &[9, 9, 9];
     const QUANTITY: &'static str = "dqdd_dq, dqdd_dqd, dqdd_dtau";
+    #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 27] {
         let (dq, dqd, dtau) = dynamics::derivatives::forward_dynamics_derivatives(k, self.0, c, &a[1], &a[2]);
         cat(&[&m9(dq), &m9(dqd), &m9(dtau)])
@@ -340,6 +358,7 @@ impl Kernel<3, 54> for KinematicsDerivativesKernel {
     const INPUTS: [&'static str; 3] = ["q", "qd", "qdd"];
     const WIDTHS: &'static [usize] = &[9, 9, 9, 9, 9, 9];
     const QUANTITY: &'static str = "kinematics derivatives";
+    #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 54] {
         let d = dynamics::derivatives::motion_derivatives(k.params(), c, &a[1], &a[2]);
         cat(&d.map(m9).each_ref().map(|m| m.as_slice()))
@@ -362,7 +381,7 @@ impl Mechanism {
     /// A mechanism with the default singularity threshold
     /// ([`DEFAULT_SINGULAR_TOL`] on |det Jx|/a2² and on sin θ_H of the parallelogram).
     pub fn new(params: Params) -> Self {
-        Mechanism { coefficients: Coefficients::new(params), singular_tol: DEFAULT_SINGULAR_TOL }
+        Mechanism { coefficients: Coefficients::new(params), singular_tol: DEFAULT_SINGULAR_TOL, simd: None }
     }
 
     /// The same mechanism with another singularity threshold (finite, ≥ 0).
@@ -371,6 +390,21 @@ impl Mechanism {
             return Err(Error::InvalidParameter { name: "singular_tol", value: tol, requirement: "finite and >= 0" });
         }
         Ok(Mechanism { singular_tol: tol, ..self })
+    }
+
+    /// The same mechanism with its batched calls at SIMD level `level` (see [`crate::simd`]),
+    /// if the CPU has it: how the tests compare the levels within one process.
+    pub fn with_simd_level(self, level: simd::Level) -> Result<Self, simd::Unavailable> {
+        if !level.available() {
+            return Err(simd::Unavailable(level));
+        }
+        Ok(Mechanism { simd: Some(level), ..self })
+    }
+
+    /// The SIMD level of the batched calls: the one given to [`Mechanism::with_simd_level`],
+    /// else [`simd::level`] (`ASYMBOT_SIMD` or [`simd::best`]).
+    pub fn simd_level(&self) -> simd::Level {
+        self.simd.unwrap_or_else(simd::level)
     }
 
     /// The parameters.
