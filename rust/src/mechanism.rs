@@ -326,7 +326,8 @@ impl Kernel<3, 27> for InverseDynamicsDerivatives {
     const INPUTS: [&'static str; 3] = ["q", "qd", "qdd"];
     const WIDTHS: &'static [usize] = &[9, 9, 9];
     const QUANTITY: &'static str = "dtau_dq, dtau_dqd, dtau_dqdd";
-    #[inline(always)]
+    // not #[inline(always)]: inlined into the avx2 chunk loop it ran 1.4 × slower a sample
+    // (the same instructions; 167 against 119 ns, lumped, N = 1e3) than called at the baseline
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 27] {
         let (dq, dqd, dqdd) = dynamics::derivatives::inverse_dynamics_derivatives(k, self.0, c, &a[1], &a[2]);
         cat(&[&m9(dq), &m9(dqd), &m9(dqdd)])
@@ -340,7 +341,7 @@ impl Kernel<3, 27> for ForwardDynamicsDerivatives {
     const INPUTS: [&'static str; 3] = ["q", "qd", "tau"];
     const WIDTHS: &'static [usize] = &[9, 9, 9];
     const QUANTITY: &'static str = "dqdd_dq, dqdd_dqd, dqdd_dtau";
-    #[inline(always)]
+    // not #[inline(always)], as InverseDynamicsDerivatives::eval
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 27] {
         let (dq, dqd, dtau) = dynamics::derivatives::forward_dynamics_derivatives(k, self.0, c, &a[1], &a[2]);
         cat(&[&m9(dq), &m9(dqd), &m9(dtau)])
