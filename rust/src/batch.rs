@@ -399,7 +399,7 @@ impl Mechanism {
             return false;
         }
         let out = kernel.eval(self.coefficients(), &c, &args);
-        if !out.iter().all(|v| v.to_array().iter().all(|x| x.is_finite())) {
+        if !S::all_finite(out) {
             return false;
         }
         // lanes to rows

@@ -8,7 +8,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::error::{Error, Limb, Singularity};
-use crate::lanes::{Lane, Lanes};
+use crate::lanes::{self, Lane, Lanes};
 use crate::params::Params;
 use crate::trig;
 
@@ -93,16 +93,31 @@ fn tangent_slack(r2: f64, d2: f64) -> f64 {
     16.0 * f64::EPSILON * (r2 + 0.25 * d2)
 }
 
+/// Whether any of `refused` is true (every one evaluated: branch-free, so that lanes vectorise).
+#[inline(always)]
+fn any<const N: usize>(refused: [bool; N]) -> bool {
+    refused.into_iter().fold(false, |a, b| a | b)
+}
+
 impl Fk<f64> {
+    /// The refusals of [`Fk::check`], in its order: the circles do not meet (nor touch, to
+    /// round-off), and they (nearly) coincide. NaN is refused by the first.
+    #[inline(always)]
+    fn refusals(&self, p: &Params) -> [bool; 2] {
+        let Fk { r2, h2, d2 } = *self;
+        [!((r2 > 0.0) & (h2 >= -tangent_slack(r2, d2))), d2 <= (COINCIDENT_TOL * p.a2()) * (COINCIDENT_TOL * p.a2())]
+    }
+
     /// The forward kinematics' own checks: the two circles meet (or touch, to round-off),
     /// and are not (nearly) coincident.
     #[inline(always)]
     pub fn check(&self, p: &Params) -> Result<(), Error> {
         let Fk { r2, h2, d2 } = *self;
-        if !(r2 > 0.0 && h2 >= -tangent_slack(r2, d2)) {
+        let [apart, coincident] = self.refusals(p);
+        if apart {
             return Err(Error::OutOfWorkspace { limb: Limb::Both, excess: -h2.min(r2) });
         }
-        if d2 <= (COINCIDENT_TOL * p.a2()) * (COINCIDENT_TOL * p.a2()) {
+        if coincident {
             // the circles (nearly) coincide: (x2, x3) is undetermined, or decided by round-off
             let value = Lane::sqrt(d2) / p.a2();
             return Err(Error::Singular { kind: Singularity::CoincidentCircles, value, tol: COINCIDENT_TOL });
@@ -125,21 +140,38 @@ pub enum Level {
     Task,
 }
 
+/// The refusals of [`check_configuration`], in its order: the parallelogram does not reach
+/// x2 (|x2| ≥ a5), |det Jx|/a2² is below `tol` (or exactly zero), and sin θ_H = s/a5 is.
+#[inline(always)]
+fn configuration_refusals(p: &Params, tol: f64, x2: f64, det_jx: f64, s: f64) -> [bool; 3] {
+    let (a22, a5) = (p.a2() * p.a2(), p.a5());
+    [x2.abs() >= a5, !((det_jx.abs() >= tol * a22) & (det_jx != 0.0)), !((s >= tol * a5) & (s > 0.0))]
+}
+
 /// The further checks the dynamics needs: the parallelogram reaches x2 (|x2| < a5), and
 /// neither |det Jx|/a2² nor sin θ_H = s/a5 is below `tol` (nor exactly zero).
 #[inline(always)]
 pub(crate) fn check_configuration(p: &Params, tol: f64, x2: f64, det_jx: f64, s: f64) -> Result<(), Error> {
     let (a22, a5) = (p.a2() * p.a2(), p.a5());
-    if x2.abs() >= a5 {
+    let [reach, det, flat] = configuration_refusals(p, tol, x2, det_jx, s);
+    if reach {
         return Err(Error::OutOfWorkspace { limb: Limb::Central, excess: x2.abs() - a5 });
     }
-    if !(det_jx.abs() >= tol * a22 && det_jx != 0.0) {
+    if det {
         return Err(Error::Singular { kind: Singularity::DetJx, value: det_jx / a22, tol });
     }
-    if !(s >= tol * a5 && s > 0.0) {
+    if flat {
         return Err(Error::Singular { kind: Singularity::Parallelogram, value: s / a5, tol });
     }
     Ok(())
+}
+
+/// The refusals of the arms' checks at [`Level::Task`]: |J_q22|/(a1 a2) and |J_q33|/(a1 a2)
+/// below `tol` (or exactly zero), the left and the right limb.
+#[inline(always)]
+fn arm_refusals(p: &Params, tol: f64, jq: [f64; 2]) -> [bool; 2] {
+    let singular = |j: f64| !((j.abs() >= tol * (p.a1() * p.a2())) & (j != 0.0));
+    [singular(jq[0]), singular(jq[1])]
 }
 
 /// The checks of `level` on the values they read: the forward kinematics' (`fk`), from
@@ -160,13 +192,22 @@ fn check_values(
     }
     if level >= Level::Task {
         let a1a2 = p.a1() * p.a2();
-        for (j, limb) in jq.into_iter().zip([Limb::Left, Limb::Right]) {
-            if !(j.abs() >= tol * a1a2 && j != 0.0) {
+        for ((j, limb), refused) in jq.into_iter().zip([Limb::Left, Limb::Right]).zip(arm_refusals(p, tol, jq)) {
+            if refused {
                 return Err(Error::Singular { kind: Singularity::Arm(limb), value: j / a1a2, tol });
             }
         }
     }
     Ok(())
+}
+
+/// Whether the values of [`check_values`] pass its checks, computed branch-free (the same
+/// refusals, every one evaluated), so that lanes side by side are tested at once.
+#[inline(always)]
+fn passes(p: &Params, level: Level, tol: f64, fk: Fk, [x2, det_jx, s]: [f64; 3], jq: [f64; 2]) -> bool {
+    let full = any(configuration_refusals(p, tol, x2, det_jx, s)) & (level >= Level::Full);
+    let task = any(arm_refusals(p, tol, jq)) & (level >= Level::Task);
+    !(any(fk.refusals(p)) | full | task)
 }
 
 /// The vector with `v` at index `j` and zeros elsewhere.
@@ -411,7 +452,7 @@ impl<S: Lane> Configuration<S> {
     }
 
     /// Whether every one of the `L` configurations side by side passes the checks of
-    /// `level` (the scalar [`Configuration::check`], lane by lane).
+    /// `level` (those of [`Configuration::check`], lane-wise into one mask tested once).
     #[inline(always)]
     pub(crate) fn lanes_pass<const L: usize>(&self, p: &Params, fk: &Fk<S>, level: Level, tol: f64) -> bool
     where
@@ -420,14 +461,13 @@ impl<S: Lane> Configuration<S> {
         let (r2, h2, d2) = (fk.r2.to_array(), fk.h2.to_array(), fk.d2.to_array());
         let (x2, det, s) = (self.x[1].to_array(), self.det_jx.to_array(), self.s.to_array());
         let (j2, j3) = (self.jq[1].to_array(), self.jq[2].to_array());
-        // every lane, without short-circuit, in a plain loop: inlined into the batch's
-        // target-feature code, the error values unused and dropped
-        let mut pass = true;
-        for j in 0..L {
+        // a plain loop, not array::from_fn (whose closure is not always inlined)
+        let mut pass = [false; L];
+        for (j, ok) in pass.iter_mut().enumerate() {
             let fk = Fk { r2: r2[j], h2: h2[j], d2: d2[j] };
-            pass &= check_values(p, level, tol, fk, [x2[j], det[j], s[j]], [j2[j], j3[j]]).is_ok();
+            *ok = passes(p, level, tol, fk, [x2[j], det[j], s[j]], [j2[j], j3[j]]);
         }
-        pass
+        lanes::all(pass)
     }
 
     /// The normalized singularity margins, the one definition used everywhere:

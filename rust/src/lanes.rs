@@ -44,6 +44,26 @@ pub trait Lanes<const L: usize>: Lane {
     fn load(a: &[f64], stride: usize, offset: usize) -> Self;
     /// The values of the lanes.
     fn to_array(self) -> [f64; L];
+    /// Whether every lane of every one of `values` is finite, tested at once: v·0 is ±0 for
+    /// a finite v and NaN for ±∞ and NaN, so that their sum is zero only if all are finite.
+    #[inline(always)]
+    fn all_finite(values: impl IntoIterator<Item = Self>) -> bool {
+        let mut probe = Self::zero();
+        for v in values {
+            probe += v * Self::zero();
+        }
+        let mut ok = true;
+        for p in probe.to_array() {
+            ok &= p == 0.0;
+        }
+        ok
+    }
+}
+
+/// Whether every lane of a mask is set (every lane tested: no branch per lane).
+#[inline(always)]
+pub fn all<const L: usize>(mask: [bool; L]) -> bool {
+    mask.into_iter().fold(true, |a, b| a & b)
 }
 
 #[inline(always)]
