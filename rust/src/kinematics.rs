@@ -542,14 +542,19 @@ impl<S: Lane> Configuration<S> {
     #[inline(always)]
     pub fn motion(&self, p: &Params, qd: &Vector3<S>, qdd: &Vector3<S>) -> Motion<S> {
         let [tc, tc2, td, td2] = self.elbow_derivatives(p);
-        let cd = tc * qd[1];
-        let dd = td * qd[2];
-        let cdd = tc * qdd[1] + tc2 * (qd[1] * qd[1]);
-        let ddd = td * qdd[2] + td2 * (qd[2] * qd[2]);
+        // C and D move in the plane x1 = 0: their first components are zero, not computed
+        let plane = |a: Vector3<S>, b: Vector3<S>, sa: S, sb: S| {
+            Vector3::new(S::zero(), a[1] * sa + b[1] * sb, a[2] * sa + b[2] * sb)
+        };
+        let in_plane = |a: Vector3<S>, sa: S| Vector3::new(S::zero(), a[1] * sa, a[2] * sa);
+        let (cd, dd) = (in_plane(tc, qd[1]), in_plane(td, qd[2]));
+        let cdd = plane(tc, tc2, qdd[1], qd[1] * qd[1]);
+        let ddd = plane(td, td2, qdd[2], qd[2] * qd[2]);
         let xd = self.jx_solve(&self.jq.component_mul(qd));
         let (vc, vd) = (xd - cd, xd - dd);
+        let dot_plane = |a: &Vector3<S>, b: &Vector3<S>| a[1] * b[1] + a[2] * b[2];
         // d/dt of |E − C|² = a2²:  u·ẍ = u·C̈ − |ẋ − Ċ|²  (and likewise for w)
-        let rhs = Vector3::new(qdd[0], self.u.dot(&cdd) - vc.dot(&vc), self.w.dot(&ddd) - vd.dot(&vd));
+        let rhs = Vector3::new(qdd[0], dot_plane(&self.u, &cdd) - vc.dot(&vc), dot_plane(&self.w, &ddd) - vd.dot(&vd));
         let xdd = self.jx_solve(&rhs);
         Motion { xd, xdd, tc, td, cd, dd, cdd, ddd }
     }
