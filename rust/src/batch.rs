@@ -14,11 +14,15 @@
 //! Every batched call panics if its slices do not all hold N samples (3N values, 9N for
 //! 3×3 matrices, N codes): a caller bug, not a data error.
 
+use core::marker::PhantomData;
+
 use nalgebra::Vector3;
 
 use crate::dynamics::Model;
 use crate::error::{BatchError, Error, ErrorCode, Input};
 use crate::kinematics::{self, Assembly, Branch, Configuration, Fk};
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+use crate::lanes::F4Avx;
 use crate::lanes::{Lanes, F4, F8};
 use crate::mechanism::{
     BiasForces, Branches, DynamicsTerms, ForwardDynamics, ForwardDynamicsDerivatives, GravityForces, InverseDynamics,
@@ -27,7 +31,7 @@ use crate::mechanism::{
 };
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 use crate::simd::{Avx2, Avx512};
-use crate::simd::{Baseline, Isa, Level};
+use crate::simd::{Baseline, Isa, Job, Level};
 
 /// Below this many samples a batch runs on the calling thread only.
 pub const PARALLEL_THRESHOLD: usize = 4096;
@@ -61,15 +65,9 @@ pub fn map_rows<const NI: usize, const W: usize, F>(
 where
     F: Fn([Vector3<f64>; NI]) -> Result<[f64; W], Error> + Sync,
 {
-    drive::<NI, W, 1, 1, Baseline, _, _>(
-        inputs,
-        [out],
-        &[W],
-        None,
-        OnError::Raise,
-        |_, _, _| false,
-        |i| f(inputs.map(|a| row(a, i))),
-    )
+    drive::<NI, W, 1, 1, Baseline, _, _>(inputs, [out], &[W], None, OnError::Raise, NoGroups, |i| {
+        f(inputs.map(|a| row(a, i)))
+    })
     .map(|_| ())
 }
 
@@ -88,7 +86,7 @@ fn drive<const NI: usize, const W: usize, const K: usize, const L: usize, I: Isa
     one: R,
 ) -> Result<usize, BatchError>
 where
-    G: Fn(usize, &mut [&mut [f64]; K], usize) -> bool + Sync,
+    G: Group<K>,
     R: Fn(usize) -> Result<[f64; W], Error> + Sync,
 {
     assert!(widths.len() == K && widths.iter().sum::<usize>() == W, "the outputs' widths make up a row");
@@ -101,51 +99,9 @@ where
             Some(codes)
         }
     };
-    // row r of a chunk's outputs from the flat row `v`
-    let put = |outs: &mut [&mut [f64]; K], r: usize, v: &[f64; W]| {
-        let mut at = 0;
-        for (o, &w) in outs.iter_mut().zip(widths) {
-            o[w * r..w * (r + 1)].copy_from_slice(&v[at..at + w]);
-            at += w;
-        }
-    };
-    // one chunk of consecutive rows, from row `start` on
-    // compiled for the instruction set I (the group evaluation inlined into it)
-    let run = |start: usize, mut outs: [&mut [f64]; K], mut codes: Option<&mut [u8]>| -> Result<usize, BatchError> {
-        I::run(|| {
-            let rows = outs[0].len() / widths[0];
-            let (mut r, mut failed) = (0, 0);
-            while r < rows {
-                let whole = L > 1 && r + L <= rows;
-                if whole && group(start + r, &mut outs, r) {
-                    if let Some(c) = codes.as_deref_mut() {
-                        c[r..r + L].fill(ErrorCode::Ok as u8);
-                    }
-                    r += L;
-                    continue;
-                }
-                let end = if whole { r + L } else { r + 1 };
-                for r in r..end {
-                    let (res, code) = match one(start + r) {
-                        Ok(res) => (res, ErrorCode::Ok),
-                        Err(error) => match codes {
-                            None => {
-                                let input = name.zip(inputs.first()).map(|(n, a)| Input::new(n, &row(a, start + r)));
-                                return Err(BatchError { index: start + r, input, error });
-                            }
-                            Some(_) => ([f64::NAN; W], error.code()),
-                        },
-                    };
-                    put(&mut outs, r, &res);
-                    if let Some(c) = codes.as_deref_mut() {
-                        c[r] = code as u8;
-                        failed += usize::from(code != ErrorCode::Ok);
-                    }
-                }
-                r = end;
-            }
-            Ok(failed)
-        })
+    // one chunk of consecutive rows, from row `start` on, compiled for the instruction set I
+    let run = |start: usize, outs: [&mut [f64]; K], codes: Option<&mut [u8]>| -> Result<usize, BatchError> {
+        I::run(Chunk::<NI, W, K, L, G, R> { start, outs, codes, inputs, widths, name, group: &group, one: &one })
     };
     #[cfg(feature = "parallel")]
     if n >= PARALLEL_THRESHOLD && rayon::current_num_threads() > 1 {
@@ -180,10 +136,105 @@ where
     run(0, outs, codes)
 }
 
+/// One chunk of the driver's rows, from row `start` on, into `outs` (and `codes`): a struct
+/// whose [`Job::run`] is inlined into the target-feature function of [`Isa::run`] (a closure
+/// was not always, and then the lanes' operations were not compiled for the instruction set).
+struct Chunk<'a, 'b, const NI: usize, const W: usize, const K: usize, const L: usize, G, R> {
+    start: usize,
+    outs: [&'a mut [f64]; K],
+    codes: Option<&'a mut [u8]>,
+    inputs: [&'b [f64]; NI],
+    widths: &'b [usize],
+    name: Option<&'static str>,
+    group: &'b G,
+    one: &'b R,
+}
+
+impl<const NI: usize, const W: usize, const K: usize, const L: usize, G, R> Job for Chunk<'_, '_, NI, W, K, L, G, R>
+where
+    G: Group<K>,
+    R: Fn(usize) -> Result<[f64; W], Error>,
+{
+    type Output = Result<usize, BatchError>;
+    #[inline(always)]
+    fn run(self) -> Result<usize, BatchError> {
+        let Chunk { start, mut outs, mut codes, inputs, widths, name, group, one } = self;
+        // row r of the chunk's outputs from the flat row `v`
+        let put = |outs: &mut [&mut [f64]; K], r: usize, v: &[f64; W]| {
+            let mut at = 0;
+            for (o, &w) in outs.iter_mut().zip(widths) {
+                o[w * r..w * (r + 1)].copy_from_slice(&v[at..at + w]);
+                at += w;
+            }
+        };
+        let rows = outs[0].len() / widths[0];
+        let (mut r, mut failed) = (0, 0);
+        while r < rows {
+            let whole = L > 1 && r + L <= rows;
+            if whole && group.group(start + r, &mut outs, r) {
+                if let Some(c) = codes.as_deref_mut() {
+                    c[r..r + L].fill(ErrorCode::Ok as u8);
+                }
+                r += L;
+                continue;
+            }
+            let end = if whole { r + L } else { r + 1 };
+            for r in r..end {
+                let (res, code) = match one(start + r) {
+                    Ok(res) => (res, ErrorCode::Ok),
+                    Err(error) => match codes {
+                        None => {
+                            let input = name.zip(inputs.first()).map(|(n, a)| Input::new(n, &row(a, start + r)));
+                            return Err(BatchError { index: start + r, input, error });
+                        }
+                        Some(_) => ([f64::NAN; W], error.code()),
+                    },
+                };
+                put(&mut outs, r, &res);
+                if let Some(c) = codes.as_deref_mut() {
+                    c[r] = code as u8;
+                    failed += usize::from(code != ErrorCode::Ok);
+                }
+            }
+            r = end;
+        }
+        Ok(failed)
+    }
+}
+
+/// How the driver computes the `L` rows from row `i` on at once into rows r.. of the chunk's
+/// `K` outputs, or declines with `false` (writing nothing). A trait rather than a closure, so
+/// that the group evaluation is inlined into the driver's chunk loop (a closure was not
+/// always), where the instruction set of the chunk applies.
+trait Group<const K: usize>: Sync {
+    /// Rows i.. into rows r.., or `false`.
+    fn group(&self, i: usize, outs: &mut [&mut [f64]; K], r: usize) -> bool;
+}
+
+/// No groups: every row through the scalar path.
+struct NoGroups;
+impl<const K: usize> Group<K> for NoGroups {
+    #[inline(always)]
+    fn group(&self, _: usize, _: &mut [&mut [f64]; K], _: usize) -> bool {
+        false
+    }
+}
+
+/// The groups of `R` in lanes `S` of `L` samples.
+struct InLanes<'a, R, S, const L: usize, const W: usize>(&'a R, PhantomData<fn() -> S>);
+impl<R: Rows<W>, S: Lanes<L>, const L: usize, const W: usize, const K: usize> Group<K> for InLanes<'_, R, S, L, W> {
+    #[inline(always)]
+    fn group(&self, i: usize, outs: &mut [&mut [f64]; K], r: usize) -> bool {
+        self.0.group::<S, L, K>(i, outs, r)
+    }
+}
+
 /// A batched call as the driver sees it: the `L` samples from sample `i` on at once in lanes
 /// `S`, written into rows r..r + L of the chunk's `K` outputs, or `false` (nothing written)
 /// where the lanes cannot vouch for them; one sample through the scalar path.
 trait Rows<const W: usize>: Sync {
+    /// whether [`Rows::group`] is inlined whole into the chunk loop (see [`Kernel::INLINED`])
+    const INLINED: bool = true;
     /// Samples i..i + L in lanes into rows r.., or `false`.
     fn group<S: Lanes<L>, const L: usize, const K: usize>(
         &self,
@@ -203,6 +254,7 @@ struct KernelRows<'a, Kn, const NI: usize> {
 }
 
 impl<Kn: Kernel<NI, W>, const NI: usize, const W: usize> Rows<W> for KernelRows<'_, Kn, NI> {
+    const INLINED: bool = Kn::INLINED;
     #[inline(always)]
     fn group<S: Lanes<L>, const L: usize, const K: usize>(
         &self,
@@ -284,15 +336,18 @@ impl Mechanism {
                     widths,
                     Some(name),
                     on_error,
-                    |i, outs, r| rows.group::<$s, $l, K>(i, outs, r),
+                    InLanes::<R, $s, $l, W>(rows, PhantomData),
                     one,
                 )
             };
         }
         match self.simd_level() {
             Level::Scalar => {
-                drive::<NI, W, K, 1, Baseline, _, _>(inputs, outs, widths, Some(name), on_error, |_, _, _| false, one)
+                drive::<NI, W, K, 1, Baseline, _, _>(inputs, outs, widths, Some(name), on_error, NoGroups, one)
             }
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            Level::Avx2 if R::INLINED => at!(F4Avx, 4, Avx2),
+            // F4Avx's operations are calls where the kernel is not inlined: the portable lanes
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
             Level::Avx2 => at!(F4, 4, Avx2),
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
@@ -477,15 +532,9 @@ impl Mechanism {
         signs: &mut [f64],
         on_error: OnError<'_>,
     ) -> Result<usize, BatchError> {
-        drive::<2, 3, 1, 1, Baseline, _, _>(
-            [q, x],
-            [signs],
-            &[3],
-            Some("q"),
-            on_error,
-            |_, _, _| false,
-            |i| self.branches_at(&row(q, i), &row(x, i)),
-        )
+        drive::<2, 3, 1, 1, Baseline, _, _>([q, x], [signs], &[3], Some("q"), on_error, NoGroups, |i| {
+            self.branches_at(&row(q, i), &row(x, i))
+        })
     }
 
     /// Batched [`Mechanism::margins_at`]: (q, x) (3N each) → margins (4N), one sample at a
@@ -496,15 +545,9 @@ impl Mechanism {
         margins: &mut [f64],
         on_error: OnError<'_>,
     ) -> Result<usize, BatchError> {
-        drive::<2, 4, 1, 1, Baseline, _, _>(
-            [q, x],
-            [margins],
-            &[4],
-            Some("q"),
-            on_error,
-            |_, _, _| false,
-            |i| self.margins_at(&row(q, i), &row(x, i)),
-        )
+        drive::<2, 4, 1, 1, Baseline, _, _>([q, x], [margins], &[4], Some("q"), on_error, NoGroups, |i| {
+            self.margins_at(&row(q, i), &row(x, i))
+        })
     }
 
     /// Batched [`Mechanism::jacobians`]: q (3N) → Jx, Jq (9N each, row-major 3×3 blocks).

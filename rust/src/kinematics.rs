@@ -497,8 +497,13 @@ impl<S: Lane> Configuration<S> {
     /// J_xq = Jx⁻¹·Jq (eq. 5a) = ∂x/∂q, the task Jacobian, in closed form.
     #[inline(always)]
     pub fn jxq(&self) -> Matrix3<S> {
-        let col = |j: usize| self.jx_solve(&axis(j, self.jq[j]));
-        Matrix3::from_columns(&[col(0), col(1), col(2)])
+        // no closure for the columns: one not inlined is not compiled for the batch's lanes
+        let jq = &self.jq;
+        Matrix3::from_columns(&[
+            self.jx_solve(&axis(0, jq[0])),
+            self.jx_solve(&axis(1, jq[1])),
+            self.jx_solve(&axis(2, jq[2])),
+        ])
     }
 
     /// Jx⁻¹·v in closed form, Jx = [[1, 0, 0], [x1, u2, u3], [x1, w2, w3]] (no 3×3 inverse).

@@ -8,7 +8,9 @@
 //!
 //! Every algorithm is written once over [`Lane`]; this module is the seam where wider SIMD
 //! lanes plug in, and dual numbers ([`crate::dual::Dual`], generic over the lane) ride on
-//! whatever lanes exist.
+//! whatever lanes exist. On x86 the `avx2` level's lanes are a crate-private four-lane type
+//! held in one AVX register and computed with AVX intrinsics (`F4Avx`), the same bits as
+//! [`F4`].
 
 use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
 
@@ -235,3 +237,138 @@ lane_type!(
     /// Eight f64 lanes: eight samples computed together (one AVX-512 register).
     F8, 8, 64
 );
+
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+pub(crate) use avx::F4Avx;
+
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+mod avx {
+    #[cfg(target_arch = "x86")]
+    use core::arch::x86::*;
+    #[cfg(target_arch = "x86_64")]
+    use core::arch::x86_64::*;
+    use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
+
+    use num_traits::{Float, Zero};
+
+    use super::{sign0, Lane, Lanes};
+    use crate::trig;
+
+    /// Four f64 lanes in one AVX register, the lanes of the `avx2` level: the same values and
+    /// bits as [`F4`](super::F4), but its arithmetic is AVX intrinsics on one `__m256d`, so
+    /// that the compiler keeps each value in a register instead of re-vectorising four scalar
+    /// lanes (which it did with shuffles, spills and some lanes left scalar: 376 instructions
+    /// a sample for batched lumped inverse dynamics against 214 with this type).
+    ///
+    /// A value of it must exist only in code that runs on a CPU with AVX and is compiled for
+    /// it: the batch driver's `avx2` chunk loop ([`crate::simd`]), behind run-time detection,
+    /// with the kernel inlined into it (`Kernel::INLINED`; in code compiled without AVX its
+    /// operations are calls). Hence crate-private.
+    #[derive(Clone, Copy, Debug)]
+    pub struct F4Avx(__m256d);
+
+    impl F4Avx {
+        #[inline(always)]
+        fn from_array(a: [f64; 4]) -> Self {
+            // SAFETY: __m256d is four f64 side by side, like [f64; 4]
+            F4Avx(unsafe { core::mem::transmute::<[f64; 4], __m256d>(a) })
+        }
+        #[inline(always)]
+        fn map(self, f: impl Fn(f64) -> f64) -> Self {
+            let a = self.to_array();
+            Self::from_array([f(a[0]), f(a[1]), f(a[2]), f(a[3])])
+        }
+    }
+
+    impl PartialEq for F4Avx {
+        fn eq(&self, o: &Self) -> bool {
+            self.to_array() == o.to_array()
+        }
+    }
+
+    macro_rules! avx_op {
+        ($($tr:ident $f:ident $atr:ident $af:ident $intr:ident),*) => {$(
+            impl $tr for F4Avx {
+                type Output = F4Avx;
+                #[inline(always)]
+                fn $f(self, o: F4Avx) -> F4Avx {
+                    // SAFETY: values of F4Avx exist only where the CPU has AVX (see F4Avx)
+                    F4Avx(unsafe { $intr(self.0, o.0) })
+                }
+            }
+            impl $atr for F4Avx {
+                #[inline(always)]
+                fn $af(&mut self, o: F4Avx) {
+                    *self = self.$f(o)
+                }
+            }
+        )*};
+    }
+    avx_op!(Add add AddAssign add_assign _mm256_add_pd, Sub sub SubAssign sub_assign _mm256_sub_pd,
+        Mul mul MulAssign mul_assign _mm256_mul_pd, Div div DivAssign div_assign _mm256_div_pd);
+
+    impl Neg for F4Avx {
+        type Output = F4Avx;
+        #[inline(always)]
+        fn neg(self) -> F4Avx {
+            // SAFETY: as for the arithmetic
+            F4Avx(unsafe { _mm256_xor_pd(self.0, Self::splat(-0.0).0) })
+        }
+    }
+
+    impl Zero for F4Avx {
+        fn zero() -> Self {
+            Self::splat(0.0)
+        }
+        fn is_zero(&self) -> bool {
+            self.to_array() == [0.0; 4]
+        }
+    }
+
+    impl Lane for F4Avx {
+        #[inline(always)]
+        fn splat(v: f64) -> Self {
+            Self::from_array([v; 4])
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            // SAFETY: as for the arithmetic
+            F4Avx(unsafe { _mm256_sqrt_pd(self.0) })
+        }
+        #[inline(always)]
+        fn max0(self) -> Self {
+            self.map(|a| a.max(0.0))
+        }
+        #[inline(always)]
+        fn sin_cos(self) -> (Self, Self) {
+            let (s, c) = trig::sin_cos(self.to_array());
+            (Self::from_array(s), Self::from_array(c))
+        }
+        #[inline(always)]
+        fn tanh(self) -> Self {
+            self.map(Float::tanh)
+        }
+        #[inline(always)]
+        fn sign(self) -> Self {
+            self.map(sign0)
+        }
+        #[inline(always)]
+        fn if_positive(self, a: Self, b: Self) -> Self {
+            let (s, a, b) = (self.to_array(), a.to_array(), b.to_array());
+            let pick = |j: usize| s[j].if_positive(a[j], b[j]);
+            Self::from_array([pick(0), pick(1), pick(2), pick(3)])
+        }
+    }
+
+    impl Lanes<4> for F4Avx {
+        #[inline(always)]
+        fn load(a: &[f64], stride: usize, offset: usize) -> Self {
+            Self::from_array([a[offset], a[stride + offset], a[2 * stride + offset], a[3 * stride + offset]])
+        }
+        #[inline(always)]
+        fn to_array(self) -> [f64; 4] {
+            // SAFETY: as in from_array
+            unsafe { core::mem::transmute::<__m256d, [f64; 4]>(self.0) }
+        }
+    }
+}

@@ -69,6 +69,10 @@ pub(crate) trait Kernel<const NI: usize, const W: usize>: Sync {
     const WIDTHS: &'static [usize];
     /// what is computed, for the errors
     const QUANTITY: &'static str;
+    /// whether `eval` is inlined into the batch's chunk loop (`#[inline(always)]`), so that the
+    /// batch may run it on lanes that exist only in code compiled for their instruction set
+    /// (the `avx2` level's [`crate::lanes::F4Avx`])
+    const INLINED: bool = true;
     /// The output row at the unchecked-but-valid configuration `c` of `args[0]`.
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, args: &[Vector3<S>; NI]) -> [S; W];
     /// Why finite inputs gave a non-finite result at a valid configuration (default: overflow).
@@ -326,6 +330,7 @@ impl Kernel<3, 27> for InverseDynamicsDerivatives {
     const INPUTS: [&'static str; 3] = ["q", "qd", "qdd"];
     const WIDTHS: &'static [usize] = &[9, 9, 9];
     const QUANTITY: &'static str = "dtau_dq, dtau_dqd, dtau_dqdd";
+    const INLINED: bool = false;
     // not #[inline(always)]: inlined into the avx2 chunk loop it ran 1.4 × slower a sample
     // (the same instructions; 167 against 119 ns, lumped, N = 1e3) than called at the baseline
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 27] {
@@ -341,6 +346,7 @@ impl Kernel<3, 27> for ForwardDynamicsDerivatives {
     const INPUTS: [&'static str; 3] = ["q", "qd", "tau"];
     const WIDTHS: &'static [usize] = &[9, 9, 9];
     const QUANTITY: &'static str = "dqdd_dq, dqdd_dqd, dqdd_dtau";
+    const INLINED: bool = false;
     // not #[inline(always)], as InverseDynamicsDerivatives::eval
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 27] {
         let (dq, dqd, dtau) = dynamics::derivatives::forward_dynamics_derivatives(k, self.0, c, &a[1], &a[2]);

@@ -7,7 +7,7 @@
 //! |----------|-------|--------------------------------------------------|
 //! | `scalar` | 1     | one sample at a time through the checked f64 path |
 //! | `sse2`   | 4     | [`F4`](crate::lanes::F4) at the compile target's baseline (SSE2 on x86-64; the same portable lanes, e.g. NEON on aarch64, elsewhere) |
-//! | `avx2`   | 4     | F4 in one AVX2 register, with FMA available to the compiler |
+//! | `avx2`   | 4     | four lanes in one AVX register, computed with AVX intrinsics (`lanes::F4Avx`; [`F4`](crate::lanes::F4) for the kernels not inlined into the chunk loop), FMA available to the compiler |
 //! | `avx512` | 8     | [`F8`](crate::lanes::F8) in one AVX-512 register (AVX-512F, DQ, VL) |
 //!
 //! The default is [`best`]: `avx2` where the CPU has it (also on AVX-512 CPUs, where it
@@ -165,19 +165,29 @@ mod detect {
     }
 }
 
-/// An instruction set the batch driver compiles a chunk loop for: `run(f)` calls `f`
+/// Work that [`Isa::run`] compiles for an instruction set: its `run` is `#[inline(always)]`
+/// (a closure's call is not always inlined, and what is not inlined is compiled without the
+/// instruction set).
+pub(crate) trait Job {
+    /// what the job returns
+    type Output;
+    /// Does the job.
+    fn run(self) -> Self::Output;
+}
+
+/// An instruction set the batch driver compiles a chunk loop for: `run(job)` runs `job`
 /// inlined into a function with these target features.
 pub(crate) trait Isa {
-    /// `f()`, compiled for this instruction set.
-    fn run<T>(f: impl FnOnce() -> T) -> T;
+    /// `job.run()`, compiled for this instruction set.
+    fn run<J: Job>(job: J) -> J::Output;
 }
 
 /// The compile target's baseline (the `scalar` and `sse2` levels).
 pub(crate) struct Baseline;
 impl Isa for Baseline {
     #[inline(always)]
-    fn run<T>(f: impl FnOnce() -> T) -> T {
-        f()
+    fn run<J: Job>(job: J) -> J::Output {
+        job.run()
     }
 }
 
@@ -186,7 +196,7 @@ pub(crate) use x86::{Avx2, Avx512};
 
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 mod x86 {
-    use super::{Isa, Level};
+    use super::{Isa, Job, Level};
 
     /// AVX2 and FMA (the `avx2` level).
     pub(crate) struct Avx2;
@@ -194,32 +204,32 @@ mod x86 {
     pub(crate) struct Avx512;
 
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn avx2<T>(f: impl FnOnce() -> T) -> T {
-        f()
+    unsafe fn avx2<J: Job>(job: J) -> J::Output {
+        job.run()
     }
 
     #[target_feature(enable = "avx2,fma,avx512f,avx512dq,avx512vl")]
-    unsafe fn avx512<T>(f: impl FnOnce() -> T) -> T {
-        f()
+    unsafe fn avx512<J: Job>(job: J) -> J::Output {
+        job.run()
     }
 
     impl Isa for Avx2 {
         #[inline(always)]
-        fn run<T>(f: impl FnOnce() -> T) -> T {
+        fn run<J: Job>(job: J) -> J::Output {
             assert!(Level::Avx2.available(), "the avx2 level on a CPU without AVX2 and FMA");
             // SAFETY: the CPU has AVX2 and FMA (run-time detection of Level::available, just
             // checked), all that `avx2` enables.
-            unsafe { avx2(f) }
+            unsafe { avx2(job) }
         }
     }
 
     impl Isa for Avx512 {
         #[inline(always)]
-        fn run<T>(f: impl FnOnce() -> T) -> T {
+        fn run<J: Job>(job: J) -> J::Output {
             assert!(Level::Avx512.available(), "the avx512 level on a CPU without AVX-512F/DQ/VL");
             // SAFETY: the CPU has AVX-512F, DQ, VL, AVX2 and FMA (run-time detection of
             // Level::available, just checked), all that `avx512` enables.
-            unsafe { avx512(f) }
+            unsafe { avx512(job) }
         }
     }
 }

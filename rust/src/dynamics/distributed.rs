@@ -40,9 +40,8 @@ pub(crate) fn basis<S: Lane>(
     let inv_s = S::splat(1.0) / s;
     let theta_dd = (m.xdd[1] + x2 * xd2 * xd2 * inv_s * inv_s) * inv_s;
 
-    let distal = |r: &Vector3<S>, rd: Vector3<S>, rdd: Vector3<S>| (rdd + r * (rd.dot(&rd) * inv_a22)) * inv_a22;
-    let f_ce = distal(&c.u, m.xd - m.cd, m.xdd - m.cdd);
-    let f_df = distal(&c.w, m.xd - m.dd, m.xdd - m.ddd);
+    let f_ce = distal(inv_a22, &c.u, m.xd - m.cd, m.xdd - m.cdd);
+    let f_df = distal(inv_a22, &c.w, m.xd - m.dd, m.xdd - m.ddd);
 
     sink.kq(&I_AC, 1, 1.0, qdd[1]);
     sink.kq(&I_AC, 2, 1.0, qdd[2]);
@@ -52,6 +51,14 @@ pub(crate) fn basis<S: Lane>(
         sink.fx(&I_CE, i, 1.0, f_ce[i] + f_df[i]);
     }
     sink.fx(&I_PAR, 1, 1.0, theta_dd * inv_s);
+}
+
+/// The distal bar's (r̈ + r |ṙ|²/a2²)/a2² (r̈⊥/a2², see [`basis`]) for r = E − C (or F − D).
+/// A function, not a closure: a closure is not always inlined, and then not compiled for
+/// the batch's instruction set.
+#[inline(always)]
+fn distal<S: Lane>(inv_a22: S, r: &Vector3<S>, rd: Vector3<S>, rdd: Vector3<S>) -> Vector3<S> {
+    (rdd + r * (rd.dot(&rd) * inv_a22)) * inv_a22
 }
 
 /// The directional derivative of [`basis`] along the tangent `t` (q̈ fixed): the same terms,
