@@ -249,10 +249,9 @@ mod avx {
     use core::arch::x86_64::*;
     use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
 
-    use num_traits::{Float, Zero};
+    use num_traits::Zero;
 
-    use super::{sign0, Lane, Lanes};
-    use crate::trig;
+    use super::{Lane, Lanes, F4};
 
     /// Four f64 lanes in one AVX register, the lanes of the `avx2` level: the same values and
     /// bits as [`F4`](super::F4), but its arithmetic is AVX intrinsics on one `__m256d`, so
@@ -273,10 +272,11 @@ mod avx {
             // SAFETY: __m256d is four f64 side by side, like [f64; 4]
             F4Avx(unsafe { core::mem::transmute::<[f64; 4], __m256d>(a) })
         }
+        /// `f` of the lanes as an [`F4`]: the operations other than the arithmetic, with
+        /// F4's very code.
         #[inline(always)]
-        fn map(self, f: impl Fn(f64) -> f64) -> Self {
-            let a = self.to_array();
-            Self::from_array([f(a[0]), f(a[1]), f(a[2]), f(a[3])])
+        fn via(self, f: impl Fn(F4) -> F4) -> Self {
+            Self::from_array(f(F4(self.to_array())).0)
         }
     }
 
@@ -337,33 +337,31 @@ mod avx {
         }
         #[inline(always)]
         fn max0(self) -> Self {
-            self.map(|a| a.max(0.0))
+            self.via(F4::max0)
         }
         #[inline(always)]
         fn sin_cos(self) -> (Self, Self) {
-            let (s, c) = trig::sin_cos(self.to_array());
-            (Self::from_array(s), Self::from_array(c))
+            let (s, c) = F4(self.to_array()).sin_cos();
+            (Self::from_array(s.0), Self::from_array(c.0))
         }
         #[inline(always)]
         fn tanh(self) -> Self {
-            self.map(Float::tanh)
+            self.via(F4::tanh)
         }
         #[inline(always)]
         fn sign(self) -> Self {
-            self.map(sign0)
+            self.via(F4::sign)
         }
         #[inline(always)]
         fn if_positive(self, a: Self, b: Self) -> Self {
-            let (s, a, b) = (self.to_array(), a.to_array(), b.to_array());
-            let pick = |j: usize| s[j].if_positive(a[j], b[j]);
-            Self::from_array([pick(0), pick(1), pick(2), pick(3)])
+            self.via(|s| s.if_positive(F4(a.to_array()), F4(b.to_array())))
         }
     }
 
     impl Lanes<4> for F4Avx {
         #[inline(always)]
         fn load(a: &[f64], stride: usize, offset: usize) -> Self {
-            Self::from_array([a[offset], a[stride + offset], a[2 * stride + offset], a[3 * stride + offset]])
+            Self::from_array(F4::load(a, stride, offset).0)
         }
         #[inline(always)]
         fn to_array(self) -> [f64; 4] {
