@@ -22,7 +22,7 @@ use crate::dynamics::Model;
 use crate::error::{BatchError, Error, ErrorCode, Input};
 use crate::kinematics::{self, Assembly, Branch, Configuration, Fk};
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-use crate::lanes::F4Avx;
+use crate::lanes::{F4Avx, F8Avx512};
 use crate::lanes::{Lanes, F4, F8};
 use crate::mechanism::{
     BiasForces, Branches, DynamicsTerms, ForwardDynamics, ForwardDynamicsDerivatives, GravityForces, InverseDynamics,
@@ -347,9 +347,12 @@ impl Mechanism {
             }
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
             Level::Avx2 if R::INLINED => at!(F4Avx, 4, Avx2),
-            // F4Avx's operations are calls where the kernel is not inlined: the portable lanes
+            // the register lanes' operations are calls where the kernel is not inlined: there,
+            // the portable lanes
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
             Level::Avx2 => at!(F4, 4, Avx2),
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            Level::Avx512 if R::INLINED => at!(F8Avx512, 8, Avx512),
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
             Level::Avx512 => at!(F8, 8, Avx512),
             // Sse2, and elsewhere than on x86 the levels that never are available

@@ -239,7 +239,7 @@ lane_type!(
 );
 
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-pub(crate) use avx::F4Avx;
+pub(crate) use avx::{F4Avx, F8Avx512};
 
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 mod avx {
@@ -251,122 +251,143 @@ mod avx {
 
     use num_traits::Zero;
 
-    use super::{Lane, Lanes, F4};
+    use super::{Lane, Lanes, F4, F8};
 
-    /// Four f64 lanes in one AVX register, the lanes of the `avx2` level: the same values and
-    /// bits as [`F4`](super::F4), but its arithmetic is AVX intrinsics on one `__m256d`, so
-    /// that the compiler keeps each value in a register instead of re-vectorising four scalar
-    /// lanes (which it did with shuffles, spills and some lanes left scalar: 376 instructions
-    /// a sample for batched lumped inverse dynamics against 214 with this type).
-    ///
-    /// A value of it must exist only in code that runs on a CPU with AVX and is compiled for
-    /// it: the batch driver's `avx2` chunk loop ([`crate::simd`]), behind run-time detection,
-    /// with the kernel inlined into it (`Kernel::INLINED`; in code compiled without AVX its
-    /// operations are calls). Hence crate-private.
-    #[derive(Clone, Copy, Debug)]
-    pub struct F4Avx(__m256d);
+    /// A lane type of `$l` f64 in one register of type `$v`, the same values and bits as the
+    /// portable `$portable`, its arithmetic the intrinsics `$add` … `$xor`.
+    macro_rules! register_lanes {
+        ($(#[$doc:meta])* $name:ident, $portable:ident, $l:literal, $v:ty,
+            $add:ident, $sub:ident, $mul:ident, $div:ident, $sqrt:ident, $xor:ident) => {
+            $(#[$doc])*
+            #[derive(Clone, Copy, Debug)]
+            pub struct $name($v);
 
-    impl F4Avx {
-        #[inline(always)]
-        fn from_array(a: [f64; 4]) -> Self {
-            // SAFETY: __m256d is four f64 side by side, like [f64; 4]
-            F4Avx(unsafe { core::mem::transmute::<[f64; 4], __m256d>(a) })
-        }
-        /// `f` of the lanes as an [`F4`]: the operations other than the arithmetic, with
-        /// F4's very code.
-        #[inline(always)]
-        fn via(self, f: impl Fn(F4) -> F4) -> Self {
-            Self::from_array(f(F4(self.to_array())).0)
-        }
-    }
-
-    impl PartialEq for F4Avx {
-        fn eq(&self, o: &Self) -> bool {
-            self.to_array() == o.to_array()
-        }
-    }
-
-    macro_rules! avx_op {
-        ($($tr:ident $f:ident $atr:ident $af:ident $intr:ident),*) => {$(
-            impl $tr for F4Avx {
-                type Output = F4Avx;
+            impl $name {
                 #[inline(always)]
-                fn $f(self, o: F4Avx) -> F4Avx {
-                    // SAFETY: values of F4Avx exist only where the CPU has AVX (see F4Avx)
-                    F4Avx(unsafe { $intr(self.0, o.0) })
+                fn from_array(a: [f64; $l]) -> Self {
+                    // SAFETY: the register type is $l f64 side by side, like [f64; $l]
+                    $name(unsafe { core::mem::transmute::<[f64; $l], $v>(a) })
+                }
+                /// `f` of the lanes as the portable type: the operations other than the
+                /// arithmetic, with its very code.
+                #[inline(always)]
+                fn via(self, f: impl Fn($portable) -> $portable) -> Self {
+                    Self::from_array(f($portable(self.to_array())).0)
                 }
             }
-            impl $atr for F4Avx {
+
+            impl PartialEq for $name {
+                fn eq(&self, o: &Self) -> bool {
+                    self.to_array() == o.to_array()
+                }
+            }
+
+            register_lanes!(@op $name: Add add AddAssign add_assign $add, Sub sub SubAssign sub_assign $sub,
+                Mul mul MulAssign mul_assign $mul, Div div DivAssign div_assign $div);
+
+            impl Neg for $name {
+                type Output = $name;
                 #[inline(always)]
-                fn $af(&mut self, o: F4Avx) {
+                fn neg(self) -> $name {
+                    // SAFETY: as for the arithmetic (register_lanes!)
+                    $name(unsafe { $xor(self.0, Self::splat(-0.0).0) })
+                }
+            }
+
+            impl Zero for $name {
+                fn zero() -> Self {
+                    Self::splat(0.0)
+                }
+                fn is_zero(&self) -> bool {
+                    self.to_array() == [0.0; $l]
+                }
+            }
+
+            impl Lane for $name {
+                #[inline(always)]
+                fn splat(v: f64) -> Self {
+                    Self::from_array([v; $l])
+                }
+                #[inline(always)]
+                fn sqrt(self) -> Self {
+                    // SAFETY: as for the arithmetic (register_lanes!)
+                    $name(unsafe { $sqrt(self.0) })
+                }
+                #[inline(always)]
+                fn max0(self) -> Self {
+                    self.via($portable::max0)
+                }
+                #[inline(always)]
+                fn sin_cos(self) -> (Self, Self) {
+                    let (s, c) = $portable(self.to_array()).sin_cos();
+                    (Self::from_array(s.0), Self::from_array(c.0))
+                }
+                #[inline(always)]
+                fn tanh(self) -> Self {
+                    self.via($portable::tanh)
+                }
+                #[inline(always)]
+                fn sign(self) -> Self {
+                    self.via($portable::sign)
+                }
+                #[inline(always)]
+                fn if_positive(self, a: Self, b: Self) -> Self {
+                    self.via(|s| s.if_positive($portable(a.to_array()), $portable(b.to_array())))
+                }
+            }
+
+            impl Lanes<$l> for $name {
+                #[inline(always)]
+                fn load(a: &[f64], stride: usize, offset: usize) -> Self {
+                    Self::from_array($portable::load(a, stride, offset).0)
+                }
+                #[inline(always)]
+                fn to_array(self) -> [f64; $l] {
+                    // SAFETY: as in from_array
+                    unsafe { core::mem::transmute::<$v, [f64; $l]>(self.0) }
+                }
+            }
+        };
+        (@op $name:ident: $($tr:ident $f:ident $atr:ident $af:ident $intr:ident),*) => {$(
+            impl $tr for $name {
+                type Output = $name;
+                #[inline(always)]
+                fn $f(self, o: $name) -> $name {
+                    // SAFETY: a value of this type exists only where the CPU has the
+                    // intrinsic's instruction set (see the type's documentation)
+                    $name(unsafe { $intr(self.0, o.0) })
+                }
+            }
+            impl $atr for $name {
+                #[inline(always)]
+                fn $af(&mut self, o: $name) {
                     *self = self.$f(o)
                 }
             }
         )*};
     }
-    avx_op!(Add add AddAssign add_assign _mm256_add_pd, Sub sub SubAssign sub_assign _mm256_sub_pd,
-        Mul mul MulAssign mul_assign _mm256_mul_pd, Div div DivAssign div_assign _mm256_div_pd);
 
-    impl Neg for F4Avx {
-        type Output = F4Avx;
-        #[inline(always)]
-        fn neg(self) -> F4Avx {
-            // SAFETY: as for the arithmetic
-            F4Avx(unsafe { _mm256_xor_pd(self.0, Self::splat(-0.0).0) })
-        }
-    }
+    register_lanes!(
+        /// Four f64 lanes in one AVX register, the lanes of the `avx2` level: the same values
+        /// and bits as [`F4`], but its arithmetic is AVX intrinsics on one `__m256d`, so that
+        /// the compiler keeps each value in a register instead of re-vectorising four scalar
+        /// lanes (which it did with shuffles, spills and some lanes left scalar: 376
+        /// instructions a sample for batched lumped inverse dynamics against 214 with this
+        /// type).
+        ///
+        /// A value of it must exist only in code that runs on a CPU with AVX and is compiled
+        /// for it: the batch driver's `avx2` chunk loop ([`crate::simd`]), behind run-time
+        /// detection, with the kernel inlined into it (`Kernel::INLINED`; in code compiled
+        /// without AVX its operations are calls). Hence crate-private.
+        F4Avx, F4, 4, __m256d, _mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd, _mm256_div_pd, _mm256_sqrt_pd,
+        _mm256_xor_pd
+    );
 
-    impl Zero for F4Avx {
-        fn zero() -> Self {
-            Self::splat(0.0)
-        }
-        fn is_zero(&self) -> bool {
-            self.to_array() == [0.0; 4]
-        }
-    }
-
-    impl Lane for F4Avx {
-        #[inline(always)]
-        fn splat(v: f64) -> Self {
-            Self::from_array([v; 4])
-        }
-        #[inline(always)]
-        fn sqrt(self) -> Self {
-            // SAFETY: as for the arithmetic
-            F4Avx(unsafe { _mm256_sqrt_pd(self.0) })
-        }
-        #[inline(always)]
-        fn max0(self) -> Self {
-            self.via(F4::max0)
-        }
-        #[inline(always)]
-        fn sin_cos(self) -> (Self, Self) {
-            let (s, c) = F4(self.to_array()).sin_cos();
-            (Self::from_array(s.0), Self::from_array(c.0))
-        }
-        #[inline(always)]
-        fn tanh(self) -> Self {
-            self.via(F4::tanh)
-        }
-        #[inline(always)]
-        fn sign(self) -> Self {
-            self.via(F4::sign)
-        }
-        #[inline(always)]
-        fn if_positive(self, a: Self, b: Self) -> Self {
-            self.via(|s| s.if_positive(F4(a.to_array()), F4(b.to_array())))
-        }
-    }
-
-    impl Lanes<4> for F4Avx {
-        #[inline(always)]
-        fn load(a: &[f64], stride: usize, offset: usize) -> Self {
-            Self::from_array(F4::load(a, stride, offset).0)
-        }
-        #[inline(always)]
-        fn to_array(self) -> [f64; 4] {
-            // SAFETY: as in from_array
-            unsafe { core::mem::transmute::<__m256d, [f64; 4]>(self.0) }
-        }
-    }
+    register_lanes!(
+        /// Eight f64 lanes in one AVX-512 register, the lanes of the `avx512` level: [`F8`]'s
+        /// values and bits with AVX-512F/DQ intrinsics on one `__m512d`, under the same rule
+        /// as [`F4Avx`] (a value only in the `avx512` chunk loop, behind run-time detection).
+        F8Avx512, F8, 8, __m512d, _mm512_add_pd, _mm512_sub_pd, _mm512_mul_pd, _mm512_div_pd, _mm512_sqrt_pd,
+        _mm512_xor_pd
+    );
 }
