@@ -142,7 +142,8 @@ def main() -> None:
     for n in (1000, 100_000, 1_000_000):
         q, qd, qdd = sim2(n)
         for model in ("lumped", "distributed"):
-            t = median_time(lambda: m.inverse_dynamics(q, qd, qdd, model=model), 1, rep) / n
+            # at N = 1e3 one call is tens of microseconds: time many, so that a median means something
+            t = median_time(lambda: m.inverse_dynamics(q, qd, qdd, model=model), max(1, 200_000 // n), rep) / n
             batched[(n, model)] = t
             rows.append((f"batched inverse_dynamics, {model}, N = {n:.0e}", t))
             if n == 100_000:

@@ -8,10 +8,10 @@
 //! | `scalar` | 1     | one sample at a time through the checked f64 path |
 //! | `sse2`   | 4     | [`F4`](crate::lanes::F4) at the compile target's baseline (SSE2 on x86-64; the same portable lanes, e.g. NEON on aarch64, elsewhere) |
 //! | `avx2`   | 4     | four lanes in one AVX register, computed with AVX intrinsics (`lanes::F4Avx`; [`F4`](crate::lanes::F4) for the kernels not inlined into the chunk loop), FMA available to the compiler |
-//! | `avx512` | 8     | [`F8`](crate::lanes::F8) in one AVX-512 register (AVX-512F, DQ, VL) |
+//! | `avx512` | 8     | eight lanes in one AVX-512 register, computed with AVX-512F/DQ intrinsics (`lanes::F8Avx512`; [`F8`](crate::lanes::F8) for the kernels not inlined), AVX-512F, DQ, VL |
 //!
-//! The default is [`best`]: `avx2` where the CPU has it (also on AVX-512 CPUs, where it
-//! measured faster), else `sse2`; the environment variable `ASYMBOT_SIMD` (`scalar`, `sse2`,
+//! The default is [`best`]: `avx2` where the CPU has it (also on AVX-512 CPUs, see there),
+//! else `sse2`; the environment variable `ASYMBOT_SIMD` (`scalar`, `sse2`,
 //! `avx2` or `avx512`, read once) forces one. An unknown value, or a level the CPU lacks, is
 //! reported on stderr and the default level is used instead. Every level
 //! gives the same bits: the kernels are IEEE operations lane by lane (Rust does not contract
@@ -108,9 +108,10 @@ impl std::error::Error for UnknownLevel {}
 impl std::error::Error for Unavailable {}
 
 /// The default level: `avx2` where the CPU has it, else `sse2`. Not `avx512` even where the
-/// CPU has it: eight lanes took 0.9–1.5 × the time of four in AVX2 for the dynamics on this
-/// project's Xeon (docs/performance.md); `ASYMBOT_SIMD=avx512` or
-/// [`crate::Mechanism::with_simd_level`] selects it.
+/// CPU has it: on this project's Xeon its eight register lanes make inverse dynamics faster
+/// (16–17 against 23 ns a sample at N = 1e3), but the derivative kernels, which run on the
+/// portable lanes, take 1.7–2.3 × as long as at `avx2` (docs/performance.md);
+/// `ASYMBOT_SIMD=avx512` or [`crate::Mechanism::with_simd_level`] selects it.
 pub fn best() -> Level {
     [Level::Avx2, Level::Sse2].into_iter().find(|l| l.available()).unwrap_or(Level::Sse2)
 }
