@@ -71,7 +71,8 @@ pub(crate) trait Kernel<const NI: usize, const W: usize>: Sync {
     const QUANTITY: &'static str;
     /// whether `eval` is inlined into the batch's chunk loop (`#[inline(always)]`), so that the
     /// batch may run it on lanes that exist only in code compiled for their instruction set
-    /// (the `avx2` level's [`crate::lanes::F4Avx`])
+    /// (the register lanes of the `avx2` and `avx512` levels, `lanes::F4Avx` and
+    /// `lanes::F8Avx512`; a kernel not inlined runs on the portable `F4` and `F8` there)
     const INLINED: bool = true;
     /// The output row at the unchecked-but-valid configuration `c` of `args[0]`.
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, args: &[Vector3<S>; NI]) -> [S; W];
