@@ -9,8 +9,9 @@
 //! ```
 //!
 //! and divide the instructions collected by 4000. Calls: `lumped`, `distributed` (inverse
-//! dynamics), `ik` (inverse kinematics), `floor` (read, sin/cos of q2 and q3, two square
-//! roots, write; scalar).
+//! dynamics), `lumped-did`, `distributed-did` (the inverse dynamics' derivatives),
+//! `lumped-fdd`, `distributed-fdd` (the forward dynamics', at q̈ read as torques), `ik`
+//! (inverse kinematics), `floor` (read, sin/cos of q2 and q3, two square roots, write; scalar).
 
 use std::hint::black_box;
 
@@ -24,12 +25,22 @@ const N: usize = 4000;
 /// The call measured (not inlined, so that callgrind can toggle on it).
 #[inline(never)]
 fn call(m: &Mechanism, what: &str, [q, qd, qdd]: [&[f64]; 3], x: &[f64], out: &mut [f64]) {
+    let model = |name: &str| if name.starts_with("lumped") { Model::Lumped } else { Model::Distributed };
+    let (a, rest) = out.split_at_mut(9 * N);
+    let (b, c) = rest.split_at_mut(9 * N);
     match what {
-        "lumped" => m.inverse_dynamics_batch(Model::Lumped, [q, qd, qdd], out, OnError::Raise).map(drop),
-        "distributed" => m.inverse_dynamics_batch(Model::Distributed, [q, qd, qdd], out, OnError::Raise).map(drop),
-        "ik" => m.inverse_kinematics_batch(x, out, Assembly::Working, OnError::Raise).map(drop),
+        "lumped" | "distributed" => {
+            m.inverse_dynamics_batch(model(what), [q, qd, qdd], &mut a[..3 * N], OnError::Raise).map(drop)
+        }
+        "lumped-did" | "distributed-did" => {
+            m.inverse_dynamics_derivatives_batch(model(what), [q, qd, qdd], [a, b, c], OnError::Raise).map(drop)
+        }
+        "lumped-fdd" | "distributed-fdd" => {
+            m.forward_dynamics_derivatives_batch(model(what), [q, qd, qdd], [a, b, c], OnError::Raise).map(drop)
+        }
+        "ik" => m.inverse_kinematics_batch(x, &mut a[..3 * N], Assembly::Working, OnError::Raise).map(drop),
         "floor" => {
-            floor([q, qd, qdd], out);
+            floor([q, qd, qdd], &mut a[..3 * N]);
             Ok(())
         }
         _ => panic!("unknown call {what}"),
@@ -60,7 +71,7 @@ fn main() {
     let [q, qd, qdd] = SIMULATION_2.rows((0..N).map(|i| i as f64 / N as f64));
     let mut x = vec![0.0; 3 * N];
     m.forward_kinematics_batch(&q, &mut x, OnError::Raise).unwrap();
-    let mut out = vec![0.0; 3 * N];
+    let mut out = vec![0.0; 27 * N];
     call(&m, &what, [&q, &qd, &qdd], &x, &mut out);
     black_box(&out);
 }
