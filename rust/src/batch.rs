@@ -185,7 +185,7 @@ where
 /// where the lanes cannot vouch for them; one sample through the scalar path.
 trait Rows<const W: usize>: Sync {
     /// Samples i..i + L in lanes into rows r.., or `false`.
-    fn group<S: Lanes<L>, const L: usize, const K: usize>(
+    fn group<S: Lanes<L>, I: Isa, const L: usize, const K: usize>(
         &self,
         i: usize,
         outs: &mut [&mut [f64]; K],
@@ -204,13 +204,13 @@ struct KernelRows<'a, Kn, const NI: usize> {
 
 impl<Kn: Kernel<NI, W>, const NI: usize, const W: usize> Rows<W> for KernelRows<'_, Kn, NI> {
     #[inline(always)]
-    fn group<S: Lanes<L>, const L: usize, const K: usize>(
+    fn group<S: Lanes<L>, I: Isa, const L: usize, const K: usize>(
         &self,
         i: usize,
         outs: &mut [&mut [f64]; K],
         r: usize,
     ) -> bool {
-        self.mechanism.lanes::<S, Kn, NI, W, K, L>(self.kernel, self.inputs.map(|a| &a[3 * i..3 * (i + L)]), outs, r)
+        self.mechanism.lanes::<S, I, Kn, NI, W, K, L>(self.kernel, self.inputs.map(|a| &a[3 * i..3 * (i + L)]), outs, r)
     }
     // one scalar copy shared by every level's driver (not inlined into each: compile time)
     #[inline(never)]
@@ -236,7 +236,7 @@ impl InverseKinematicsRows<'_> {
 
 impl Rows<3> for InverseKinematicsRows<'_> {
     #[inline(always)]
-    fn group<S: Lanes<L>, const L: usize, const K: usize>(
+    fn group<S: Lanes<L>, I: Isa, const L: usize, const K: usize>(
         &self,
         i: usize,
         outs: &mut [&mut [f64]; K],
@@ -284,7 +284,7 @@ impl Mechanism {
                     widths,
                     Some(name),
                     on_error,
-                    |i, outs, r| rows.group::<$s, $l, K>(i, outs, r),
+                    |i, outs, r| rows.group::<$s, $isa, $l, K>(i, outs, r),
                     one,
                 )
             };
@@ -370,7 +370,7 @@ impl Mechanism {
     /// path: a non-finite input or result, or a configuration that fails the checks of
     /// [`Kernel::LEVEL`].
     #[inline(always)]
-    fn lanes<S, Kn, const NI: usize, const W: usize, const K: usize, const L: usize>(
+    fn lanes<S, I, Kn, const NI: usize, const W: usize, const K: usize, const L: usize>(
         &self,
         kernel: &Kn,
         block: [&[f64]; NI],
@@ -379,6 +379,7 @@ impl Mechanism {
     ) -> bool
     where
         S: Lanes<L>,
+        I: Isa,
         Kn: Kernel<NI, W>,
     {
         let mut finite = true;
@@ -398,7 +399,7 @@ impl Mechanism {
         if !c.lanes_pass(self.params(), &fk, Kn::LEVEL, self.singular_tol()) {
             return false;
         }
-        let out = kernel.eval(self.coefficients(), &c, &args);
+        let out = kernel.eval_at::<S, I>(self.coefficients(), &c, &args);
         if !out.iter().all(|v| v.to_array().iter().all(|x| x.is_finite())) {
             return false;
         }

@@ -13,7 +13,7 @@ use crate::error::{finite, Error};
 use crate::kinematics::{self, Assembly, Branch, Configuration, Level, DEFAULT_SINGULAR_TOL};
 use crate::lanes::Lane;
 use crate::params::{Params, P};
-use crate::simd;
+use crate::simd::{self, Isa};
 
 /// The regressor Y of [`Mechanism::regressor`]: 3 actuators × [`P`] standard parameters.
 pub type Regressor = SMatrix<f64, 3, P>;
@@ -71,6 +71,12 @@ pub(crate) trait Kernel<const NI: usize, const W: usize>: Sync {
     const QUANTITY: &'static str;
     /// The output row at the unchecked-but-valid configuration `c` of `args[0]`.
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, args: &[Vector3<S>; NI]) -> [S; W];
+    /// [`Kernel::eval`] in the chunk loop of the batched calls, compiled for the instruction
+    /// set `I` (default: inlined into the loop).
+    #[inline(always)]
+    fn eval_at<S: Lane, I: Isa>(&self, k: &Coefficients, c: &Configuration<S>, args: &[Vector3<S>; NI]) -> [S; W] {
+        self.eval(k, c, args)
+    }
     /// Why finite inputs gave a non-finite result at a valid configuration (default: overflow).
     fn diagnose(&self, _k: &Coefficients, _c: &Configuration, _args: &[Vector3<f64>; NI]) -> Error {
         Error::NonFiniteResult { quantity: Self::QUANTITY }
@@ -326,11 +332,20 @@ impl Kernel<3, 27> for InverseDynamicsDerivatives {
     const INPUTS: [&'static str; 3] = ["q", "qd", "qdd"];
     const WIDTHS: &'static [usize] = &[9, 9, 9];
     const QUANTITY: &'static str = "dtau_dq, dtau_dqd, dtau_dqdd";
-    // not #[inline(always)]: inlined into the avx2 chunk loop it ran 1.4 × slower a sample
-    // (the same instructions; 167 against 119 ns, lumped, N = 1e3) than called at the baseline
+    #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 27] {
         let (dq, dqd, dqdd) = dynamics::derivatives::inverse_dynamics_derivatives(k, self.0, c, &a[1], &a[2]);
         cat(&[&m9(dq), &m9(dqd), &m9(dqdd)])
+    }
+    // a function of its own at the level's instruction set: inlined, the chunk loop's group
+    // closure grew too large to be inlined into the loop's target-feature function and ran
+    // at the baseline (167 against 119 ns, lumped, N = 1e3, avx2)
+    #[inline(always)]
+    fn eval_at<S: Lane, I: Isa>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 27] {
+        I::apart(
+            #[inline(always)]
+            || self.eval(k, c, a),
+        )
     }
 }
 
@@ -341,10 +356,18 @@ impl Kernel<3, 27> for ForwardDynamicsDerivatives {
     const INPUTS: [&'static str; 3] = ["q", "qd", "tau"];
     const WIDTHS: &'static [usize] = &[9, 9, 9];
     const QUANTITY: &'static str = "dqdd_dq, dqdd_dqd, dqdd_dtau";
-    // not #[inline(always)], as InverseDynamicsDerivatives::eval
+    #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 27] {
         let (dq, dqd, dtau) = dynamics::derivatives::forward_dynamics_derivatives(k, self.0, c, &a[1], &a[2]);
         cat(&[&m9(dq), &m9(dqd), &m9(dtau)])
+    }
+    // as InverseDynamicsDerivatives::eval_at
+    #[inline(always)]
+    fn eval_at<S: Lane, I: Isa>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 27] {
+        I::apart(
+            #[inline(always)]
+            || self.eval(k, c, a),
+        )
     }
     fn diagnose(&self, k: &Coefficients, c: &Configuration, _: &[Vector3<f64>; 3]) -> Error {
         mass_matrix_error(k, self.0, c, Self::QUANTITY)

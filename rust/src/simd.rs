@@ -170,6 +170,10 @@ mod detect {
 pub(crate) trait Isa {
     /// `f()`, compiled for this instruction set.
     fn run<T>(f: impl FnOnce() -> T) -> T;
+    /// `f()`, compiled for this instruction set in a function of its own that is called, not
+    /// inlined: for kernels too large to be inlined into the chunk loop of `run` (which would
+    /// leave them at the baseline, see `Kernel::eval_at` in rust/src/mechanism.rs).
+    fn apart<T>(f: impl FnOnce() -> T) -> T;
 }
 
 /// The compile target's baseline (the `scalar` and `sse2` levels).
@@ -177,6 +181,10 @@ pub(crate) struct Baseline;
 impl Isa for Baseline {
     #[inline(always)]
     fn run<T>(f: impl FnOnce() -> T) -> T {
+        f()
+    }
+    #[inline(never)]
+    fn apart<T>(f: impl FnOnce() -> T) -> T {
         f()
     }
 }
@@ -203,6 +211,18 @@ mod x86 {
         f()
     }
 
+    #[target_feature(enable = "avx2,fma")]
+    #[inline(never)]
+    unsafe fn avx2_apart<T>(f: impl FnOnce() -> T) -> T {
+        f()
+    }
+
+    #[target_feature(enable = "avx2,fma,avx512f,avx512dq,avx512vl")]
+    #[inline(never)]
+    unsafe fn avx512_apart<T>(f: impl FnOnce() -> T) -> T {
+        f()
+    }
+
     impl Isa for Avx2 {
         #[inline(always)]
         fn run<T>(f: impl FnOnce() -> T) -> T {
@@ -210,6 +230,12 @@ mod x86 {
             // SAFETY: the CPU has AVX2 and FMA (run-time detection of Level::available, just
             // checked), all that `avx2` enables.
             unsafe { avx2(f) }
+        }
+        #[inline(always)]
+        fn apart<T>(f: impl FnOnce() -> T) -> T {
+            assert!(Level::Avx2.available(), "the avx2 level on a CPU without AVX2 and FMA");
+            // SAFETY: as in `run`
+            unsafe { avx2_apart(f) }
         }
     }
 
@@ -220,6 +246,12 @@ mod x86 {
             // SAFETY: the CPU has AVX-512F, DQ, VL, AVX2 and FMA (run-time detection of
             // Level::available, just checked), all that `avx512` enables.
             unsafe { avx512(f) }
+        }
+        #[inline(always)]
+        fn apart<T>(f: impl FnOnce() -> T) -> T {
+            assert!(Level::Avx512.available(), "the avx512 level on a CPU without AVX-512F/DQ/VL");
+            // SAFETY: as in `run`
+            unsafe { avx512_apart(f) }
         }
     }
 }
