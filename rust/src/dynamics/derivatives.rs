@@ -309,10 +309,18 @@ fn spd_inverse<S: Lane>(m: &Matrix3<S>) -> Matrix3<S> {
     mul(&li.transpose(), &li)
 }
 
-/// a·b for 3×3 matrices (or a 3×3 matrix and a column), over any lane type.
+/// a·b for 3×3 matrices (or a 3×3 matrix and a column), over any lane type (entry by entry:
+/// nalgebra's `from_fn` was left a call, at the baseline instruction set, in the SIMD levels).
 #[inline(always)]
 fn mul<S: Lane, const C: usize>(a: &Matrix3<S>, b: &nalgebra::SMatrix<S, 3, C>) -> nalgebra::SMatrix<S, 3, C> {
-    nalgebra::SMatrix::from_fn(|i, j| a.row(i).transpose().dot(&b.column(j)))
+    let mut out = *b;
+    for j in 0..C {
+        let (b0, b1, b2) = (b[(0, j)], b[(1, j)], b[(2, j)]);
+        for i in 0..3 {
+            out[(i, j)] = a[(i, 0)] * b0 + a[(i, 1)] * b1 + a[(i, 2)] * b2;
+        }
+    }
+    out
 }
 
 /// The derivatives of the motion: ∂x/∂q, ∂ẋ/∂q, ∂ẋ/∂q̇, ∂ẍ/∂q, ∂ẍ/∂q̇, ∂ẍ/∂q̈, where
