@@ -15,7 +15,9 @@
 //!   parameter sums;
 //! - τ = K_q + Jq z with Jxᵀ z = F_x: δτ = δK_q + δJq z + Jq Jx⁻ᵀ (δF_x − δu z2 − δw z3).
 //!
-//! ∂τ/∂q̈ is M(q) (τ is linear in q̈), ∂τ/∂q̇ adds the friction's diagonal. The forward
+//! ∂τ/∂q̈ is M(q) (τ is linear in q̈), column j the tangent along q̈_j (only the accelerations
+//! move: δẍ = J_xq e_j, δC̈ = ∂C/∂q2 δq̈2, δD̈ = ∂D/∂q3 δq̈3); ∂τ/∂q̇ adds the friction's
+//! diagonal. The forward
 //! dynamics' derivatives follow from the inverse ones (Carpentier & Mansard 2018):
 //! ∂q̈/∂q = −M⁻¹ ∂τ/∂q and ∂q̈/∂q̇ = −M⁻¹ ∂τ/∂q̇ at q̈ = FD(q, q̇, τ), and ∂q̈/∂τ = M⁻¹.
 //!
@@ -32,7 +34,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::{bias_forces, cholesky, distributed, forces, lumped, mass_matrix, Coefficients, Contract, Forces, Model};
+use super::{bias_forces, cholesky, distributed, forces, lumped, Coefficients, Contract, Forces, Model};
 use crate::kinematics::{Configuration, Motion};
 use crate::lanes::Lane;
 use crate::params::Params;
@@ -40,17 +42,17 @@ use crate::params::Params;
 /// Three 3×3 matrices of partial derivatives, entry (i, j) = ∂out_i/∂in_j.
 pub(crate) type Partials<S> = (Matrix3<S>, Matrix3<S>, Matrix3<S>);
 
-/// The directional derivatives, along q_j or q̇_j (q̈ fixed: M = ∂τ/∂q̈ comes from
-/// [`mass_matrix`]), of what the dynamics reads. Each field is the derivative of the field of
-/// the same name of [`Configuration`] or [`Motion`]; the position-level ones are zero along
-/// q̇. The direction is known when the code is compiled (every call is inlined with a
-/// constant `j`), so that the terms it zeroes are skipped by [`Tangent::along_c`] and the
-/// like rather than multiplied by zero.
+/// The directional derivatives, along q_j, q̇_j or q̈_j, of what the dynamics reads. Each
+/// field is the derivative of the field of the same name of [`Configuration`] or [`Motion`];
+/// the position-level ones are zero along q̇ and q̈, the rates too along q̈. The direction
+/// is known when the code is compiled (every call is inlined with a constant `j`), so that
+/// the terms it zeroes are skipped by [`Tangent::along_c`] and the like rather than
+/// multiplied by zero.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Tangent<S: Lane> {
-    /// the direction: along q_j (`rate` false) or q̇_j (`rate` true)
+    /// the direction: along q_j, q̇_j or q̈_j
     j: usize,
-    rate: bool,
+    along: Along,
     /// position level: δx, δu, δw, δ(diagonal of Jq), δs, δ(sin q2, cos q2), δ(sin q3, cos q3),
     /// δ(∂C/∂q2), δ(∂D/∂q3)
     pub x: Vector3<S>,
@@ -69,6 +71,14 @@ pub(crate) struct Tangent<S: Lane> {
     pub dd: Vector3<S>,
     pub cdd: Vector3<S>,
     pub ddd: Vector3<S>,
+}
+
+/// Which input a [`Tangent`] moves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Along {
+    Q,
+    Qd,
+    Qdd,
 }
 
 /// The motion at (q, q̇, q̈) with what every direction's tangent reads: J_xq and the
@@ -90,25 +100,37 @@ impl<S: Lane> Tangent<S> {
     /// Whether the configuration moves (along q).
     #[inline(always)]
     pub fn moves(&self) -> bool {
-        !self.rate
+        self.along == Along::Q
+    }
+
+    /// Whether the rates ẋ, Ċ, Ḋ move (along q and q̇; along q̈ only the accelerations do).
+    #[inline(always)]
+    pub fn rates_move(&self) -> bool {
+        self.along != Along::Qdd
     }
 
     /// Whether q2 moves, hence C and ∂C/∂q2 (along q2).
     #[inline(always)]
     pub fn along_c(&self) -> bool {
-        !self.rate && self.j == 1
+        self.along == Along::Q && self.j == 1
     }
 
     /// Whether q3 moves, hence D and ∂D/∂q3 (along q3).
     #[inline(always)]
     pub fn along_d(&self) -> bool {
-        !self.rate && self.j == 2
+        self.along == Along::Q && self.j == 2
     }
 
     /// Whether q̇_i moves (along q̇_i, δq̇_i = 1).
     #[inline(always)]
     pub fn along_rate(&self, i: usize) -> bool {
-        self.rate && self.j == i
+        self.along == Along::Qd && self.j == i
+    }
+
+    /// Whether q̈_i moves (along q̈_i, δq̈_i = 1).
+    #[inline(always)]
+    pub fn along_acceleration(&self, i: usize) -> bool {
+        self.along == Along::Qdd && self.j == i
     }
 
     /// Along q_j (j = 0, 1, 2) at the rates (q̇, q̈) of `pt`.
@@ -121,7 +143,7 @@ impl<S: Lane> Tangent<S> {
         let x = pt.jxq.column(j).into_owned();
         let mut t = Tangent {
             j,
-            rate: false,
+            along: Along::Q,
             x,
             u: x,
             w: x,
@@ -181,11 +203,32 @@ impl<S: Lane> Tangent<S> {
     /// and ∂p̈/∂q̇ = 2 J̇_p).
     #[inline(always)]
     fn along_qd(pt: &Point<S>, tq: &Self, j: usize) -> Self {
-        let (z, zv, two) = (S::zero(), Vector3::zeros(), S::splat(2.0));
+        let (zv, two) = (Vector3::zeros(), S::splat(2.0));
         let [tc, _, td, _] = pt.elbow;
+        let rates = [if j == 1 { tc } else { zv }, if j == 2 { td } else { zv }];
+        let accelerations = [tq.xd * two, tq.cd * two, tq.dd * two];
+        Self::at_rest(j, Along::Qd, pt.jxq.column(j).into_owned(), rates, accelerations)
+    }
+
+    /// Along q̈_j (j = 0, 1, 2): only the accelerations move, δẍ = J_xq e_j, δC̈ = ∂C/∂q2 δq̈2,
+    /// δD̈ = ∂D/∂q3 δq̈3 (τ is linear in q̈: the tangent's δτ is column j of M(q)).
+    #[inline(always)]
+    fn along_qdd(pt: &Point<S>, j: usize) -> Self {
+        let zv = Vector3::zeros();
+        let [tc, _, td, _] = pt.elbow;
+        let accelerations = [pt.jxq.column(j).into_owned(), if j == 1 { tc } else { zv }, if j == 2 { td } else { zv }];
+        Self::at_rest(j, Along::Qdd, zv, [zv, zv], accelerations)
+    }
+
+    /// A direction along which the configuration stays: δẋ = `xd`, (δĊ, δḊ) = `rates`,
+    /// (δẍ, δC̈, δD̈) = `accelerations`.
+    #[inline(always)]
+    fn at_rest(j: usize, along: Along, xd: Vector3<S>, rates: [Vector3<S>; 2], accelerations: [Vector3<S>; 3]) -> Self {
+        let (z, zv) = (S::zero(), Vector3::zeros());
+        let ([cd, dd], [xdd, cdd, ddd]) = (rates, accelerations);
         Tangent {
             j,
-            rate: true,
+            along,
             x: zv,
             u: zv,
             w: zv,
@@ -195,35 +238,45 @@ impl<S: Lane> Tangent<S> {
             sc3: (z, z),
             tc: zv,
             td: zv,
-            xd: pt.jxq.column(j).into_owned(),
-            xdd: tq.xd * two,
-            cd: if j == 1 { tc } else { zv },
-            dd: if j == 2 { td } else { zv },
-            cdd: tq.cd * two,
-            ddd: tq.dd * two,
+            xd,
+            xdd,
+            cd,
+            dd,
+            cdd,
+            ddd,
         }
     }
 }
 
-/// (∂τ/∂q, ∂τ/∂q̇) at (q, q̇, q̈).
+/// (∂τ/∂q, ∂τ/∂q̇) at (q, q̇, q̈), the motion `pt` of (q̇, q̈).
 #[inline(always)]
-pub(crate) fn tau_q_qd<S: Lane>(
+fn tau_q_qd<S: Lane>(
     k: &Coefficients,
     model: Model,
     c: &Configuration<S>,
+    pt: &Point<S>,
     qd: &Vector3<S>,
     qdd: &Vector3<S>,
 ) -> (Matrix3<S>, Matrix3<S>) {
-    let p = &k.params;
-    let pt = Point::new(p, c, qd, qdd);
-    let z = c.jx_solve_transposed(&forces(k, model, c, &pt.m, qd, qdd, p.g()).fx);
+    let z = c.jx_solve_transposed(&forces(k, model, c, &pt.m, qd, qdd, k.params.g()).fx);
     let friction = k.friction.derivative(qd);
-    let at = Columns { k, model, c, pt: &pt, z: &z, qd, qdd };
+    let at = Columns { k, model, c, pt, z: &z, qd, qdd };
     let (a0, a1, a2) = (at.along(0, &friction), at.along(1, &friction), at.along(2, &friction));
     (Matrix3::from_columns(&[a0.0, a1.0, a2.0]), Matrix3::from_columns(&[a0.1, a1.1, a2.1]))
 }
 
-/// What the columns of ∂τ/∂q and ∂τ/∂q̇ are computed from.
+/// M(q) = ∂τ/∂q̈, column j the tangent along q̈_j, at J_xq and the elbows' derivatives of `pt`
+/// (its motion is not read): the terms of the models' bases that carry q̈, without those
+/// that vanish at (q̇, q̈) = (0, e_j), which [`super::mass_matrix`] computes as well.
+#[inline(always)]
+fn mass_matrix_of<S: Lane>(k: &Coefficients, model: Model, c: &Configuration<S>, pt: &Point<S>) -> Matrix3<S> {
+    let zero = Vector3::zeros();
+    let at = Columns { k, model, c, pt, z: &zero, qd: &zero, qdd: &zero };
+    let column = |j| at.tau(&Tangent::along_qdd(pt, j));
+    Matrix3::from_columns(&[column(0), column(1), column(2)])
+}
+
+/// What the columns of ∂τ/∂q, ∂τ/∂q̇ and ∂τ/∂q̈ are computed from.
 struct Columns<'a, S: Lane> {
     k: &'a Coefficients,
     model: Model,
@@ -274,8 +327,9 @@ pub(crate) fn inverse_dynamics_derivatives<S: Lane>(
     qd: &Vector3<S>,
     qdd: &Vector3<S>,
 ) -> Partials<S> {
-    let (dq, dqd) = tau_q_qd(k, model, c, qd, qdd);
-    (dq, dqd, mass_matrix(k, model, c))
+    let pt = Point::new(&k.params, c, qd, qdd);
+    let (dq, dqd) = tau_q_qd(k, model, c, &pt, qd, qdd);
+    (dq, dqd, mass_matrix_of(k, model, c, &pt))
 }
 
 /// (∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂τ = M⁻¹) at q̈ = M⁻¹(τ − h), for the configuration `c` of q. Where M
@@ -288,9 +342,11 @@ pub(crate) fn forward_dynamics_derivatives<S: Lane>(
     qd: &Vector3<S>,
     tau: &Vector3<S>,
 ) -> Partials<S> {
-    let minv = spd_inverse(&mass_matrix(k, model, c));
+    let p = &k.params;
+    // the motion of (q̇, 0): M reads only its J_xq and elbows
+    let minv = spd_inverse(&mass_matrix_of(k, model, c, &Point::new(p, c, qd, &Vector3::zeros())));
     let qdd = mul(&minv, &(tau - bias_forces(k, model, c, qd)));
-    let (dq, dqd) = tau_q_qd(k, model, c, qd, &qdd);
+    let (dq, dqd) = tau_q_qd(k, model, c, &Point::new(p, c, qd, &qdd), qd, &qdd);
     (-mul(&minv, &dq), -mul(&minv, &dqd), minv)
 }
 

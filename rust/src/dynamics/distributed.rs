@@ -54,9 +54,9 @@ pub(crate) fn basis<S: Lane>(
     sink.fx(&I_PAR, 1, 1.0, theta_dd * inv_s);
 }
 
-/// The directional derivative of [`basis`] along the tangent `t` (q̈ fixed): the same terms,
-/// each value replaced by its derivative (the product rule; a change above must be mirrored
-/// here), without the terms that do not move along `t` (I_AC's).
+/// The directional derivative of [`basis`] along the tangent `t` (along q_j, q̇_j or q̈_j): the
+/// same terms, each value replaced by its derivative (the product rule; a change above must
+/// be mirrored here), without the terms that do not move along `t`.
 #[inline(always)]
 pub(crate) fn tangent<S: Lane>(
     p: &Params,
@@ -71,7 +71,12 @@ pub(crate) fn tangent<S: Lane>(
     // θ̈_H = num/s, num = ẍ2 + x2 ẋ2²/s²; the term on x2 is θ̈_H/s
     let num = m.xdd[1] + x2 * xd2 * xd2 * inv_s * inv_s;
     let theta_dd = num * inv_s;
-    let mut d_par = (t.xdd[1] + x2 * two * xd2 * dxd2 * inv_s * inv_s) * inv_s * inv_s;
+    // (along q̈ the rates stay)
+    let mut d_par = if t.rates_move() {
+        (t.xdd[1] + x2 * two * xd2 * dxd2 * inv_s * inv_s) * inv_s * inv_s
+    } else {
+        t.xdd[1] * inv_s * inv_s
+    };
 
     let distal = |r: &Vector3<S>, rd: Vector3<S>, rdd: Vector3<S>| (rdd + r * (rd.dot(&rd) * inv_a22)) * inv_a22;
     let (vc, vd) = (m.xd - m.cd, m.xd - m.dd);
@@ -79,14 +84,24 @@ pub(crate) fn tangent<S: Lane>(
     let d_distal = |r: &Vector3<S>, rd: &Vector3<S>, drd: Vector3<S>, drdd: Vector3<S>| {
         (drdd + r * (two * rd.dot(&drd) * inv_a22)) * inv_a22
     };
-    let mut df_ce = d_distal(&c.u, &vc, t.xd - t.cd, t.xdd - t.cdd);
-    let mut df_df = d_distal(&c.w, &vd, t.xd - t.dd, t.xdd - t.ddd);
+    let (mut df_ce, mut df_df) = if t.rates_move() {
+        (d_distal(&c.u, &vc, t.xd - t.cd, t.xdd - t.cdd), d_distal(&c.w, &vd, t.xd - t.dd, t.xdd - t.ddd))
+    } else {
+        // along q̈ the rates stay
+        ((t.xdd - t.cdd) * inv_a22, (t.xdd - t.ddd) * inv_a22)
+    };
     if t.moves() {
         let (dx2, d_inv_s) = (t.x[1], -inv_s * inv_s * t.s);
         let d_num = dx2 * xd2 * xd2 * inv_s * inv_s + x2 * xd2 * xd2 * two * inv_s * d_inv_s;
         d_par += (d_num * inv_s + num * d_inv_s) * inv_s + theta_dd * d_inv_s;
         df_ce += t.u * (vc.dot(&vc) * inv_a22 * inv_a22);
         df_df += t.w * (vd.dot(&vd) * inv_a22 * inv_a22);
+    }
+    if t.along_acceleration(1) {
+        sink.kq(&I_AC, 1, 1.0, S::splat(1.0));
+    }
+    if t.along_acceleration(2) {
+        sink.kq(&I_AC, 2, 1.0, S::splat(1.0));
     }
     sink.kq(&I_CE, 1, 1.0, -m.tc.dot(&df_ce));
     sink.kq(&I_CE, 2, 1.0, -m.td.dot(&df_df));

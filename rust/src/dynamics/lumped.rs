@@ -75,10 +75,10 @@ pub(crate) fn basis<S: Lane>(
     sink.fx(&K6.1, 2, -g, k(1.0));
 }
 
-/// The directional derivative of [`basis`] along the tangent `t` (along q_j or q̇_j, q̈
-/// fixed): the same terms, each value replaced by its derivative (the product rule, term by
-/// term: a change above must be mirrored here, which the derivative tests check), without
-/// the terms that do not move along `t` (q̈'s, and gravity's on x3).
+/// The directional derivative of [`basis`] along the tangent `t` (along q_j, q̇_j or q̈_j):
+/// the same terms, each value replaced by its derivative (the product rule, term by term: a
+/// change above must be mirrored here, which the derivative tests check), without the terms
+/// that do not move along `t` (gravity's on x3, and those of q̈ but along it).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn tangent<S: Lane>(
@@ -119,6 +119,20 @@ pub(crate) fn tangent<S: Lane>(
         sink.fx(&DISTAL, 1, a1_4, -(qdd[2] * ds3 + q3d2 * dc3));
         sink.fx(&DISTAL, 2, a1_4, qdd[2] * dc3 - q3d2 * ds3);
     }
+    // through q̈ (δq̈ = e_j)
+    if t.along_acceleration(0) {
+        sink.kq(&K1, 0, 1.0, k(1.0));
+    }
+    if t.along_acceleration(1) {
+        sink.kq(&ARMS, 1, 0.25 * a1 * a1, k(1.0));
+        sink.fx(&DISTAL, 1, a1_4, s2);
+        sink.fx(&DISTAL, 2, a1_4, c2);
+    }
+    if t.along_acceleration(2) {
+        sink.kq(&ARMS, 2, 0.25 * a1 * a1, k(1.0));
+        sink.fx(&DISTAL, 1, a1_4, -s3);
+        sink.fx(&DISTAL, 2, a1_4, c3);
+    }
     // through q̇2², q̇3² (δq̇ = e_j)
     if t.along_rate(1) {
         let dq2d2 = two * qd[1];
@@ -135,7 +149,12 @@ pub(crate) fn tangent<S: Lane>(
     let inv_s = k(1.0) / s;
     let (pp, x2_s) = (x2 * xd2, x2 * inv_s);
     let a = (xd2 * xd2 + x2 * xdd[1]) + pp * pp * inv_s * inv_s;
-    let da = two * xd2 * dxd2 + x2 * dxdd[1] + two * pp * inv_s * inv_s * x2 * dxd2;
+    // (along q̈ the rates stay)
+    let da = if t.rates_move() {
+        two * xd2 * dxd2 + x2 * dxdd[1] + two * pp * inv_s * inv_s * x2 * dxd2
+    } else {
+        x2 * dxdd[1]
+    };
     sink.fx(&K5.0, 1, 1.0, da * inv_s * x2_s);
     if t.moves() {
         let (dx2, d_inv_s) = (t.x[1], -inv_s * inv_s * t.s);
