@@ -94,6 +94,26 @@ impl<S: Lane> Point<S> {
     fn new(p: &Params, c: &Configuration<S>, qd: &Vector3<S>, qdd: &Vector3<S>) -> Self {
         Point { m: c.motion(p, qd, qdd), jxq: c.jxq(), elbow: c.elbow_derivatives(p) }
     }
+
+    /// J_xqᵀ·f from J_xq itself, whose first row is (1, 0, 0) exactly (x1 = q1): 6
+    /// multiplications where [`Configuration::jxq_tr_mul`] solves with Jx.
+    #[inline(always)]
+    fn jxq_tr_mul(&self, f: &Vector3<S>) -> Vector3<S> {
+        let j = &self.jxq;
+        Vector3::new(
+            f[0] + (j[(1, 0)] * f[1] + j[(2, 0)] * f[2]),
+            j[(1, 1)] * f[1] + j[(2, 1)] * f[2],
+            j[(1, 2)] * f[1] + j[(2, 2)] * f[2],
+        )
+    }
+}
+
+/// Jx⁻¹·(0, r1, r2): what the velocity and acceleration constraints give along q (δẋ1 = δẍ1
+/// = 0), without [`Configuration::jx_solve`]'s terms of the first component.
+#[inline(always)]
+fn jx_solve_rows<S: Lane>(c: &Configuration<S>, r1: S, r2: S) -> Vector3<S> {
+    let (u, w, k) = (&c.u, &c.w, c.inv_det_jx);
+    Vector3::new(S::zero(), (w[2] * r1 - u[2] * r2) * k, (u[1] * r2 - w[1] * r1) * k)
 }
 
 impl<S: Lane> Tangent<S> {
@@ -182,7 +202,7 @@ impl<S: Lane> Tangent<S> {
             t.ddd = td2 * qdd[2] - td * (qd[2] * qd[2]);
             r2 = c.w.dot(&t.dd) - t.w.dot(&vd);
         }
-        t.xd = c.jx_solve(&Vector3::new(z, r1, r2));
+        t.xd = jx_solve_rows(c, r1, r2);
         // acceleration constraints: u·δẍ = u·δC̈ − δu·(ẍ − C̈) − 2 (ẋ − Ċ)·(δẋ − δĊ), δẍ1 = 0
         let two = S::splat(2.0);
         let mut a1 = -t.u.dot(&(pt.m.xdd - pt.m.cdd)) - two * vc.dot(&(t.xd - t.cd));
@@ -193,7 +213,7 @@ impl<S: Lane> Tangent<S> {
         if t.along_d() {
             a2 += c.w.dot(&t.ddd);
         }
-        t.xdd = c.jx_solve(&Vector3::new(z, a1, a2));
+        t.xdd = jx_solve_rows(c, a1, a2);
         t
     }
 
@@ -311,9 +331,9 @@ impl<S: Lane> Columns<'_, S> {
         if t.moves() {
             // δ(Jx⁻ᵀ F_x) = Jx⁻ᵀ (δF_x − δJxᵀ z), δJxᵀ z = δu z2 + δw z3 (the first row of Jx
             // is constant)
-            df.kq + t.jq.component_mul(z) + c.jxq_tr_mul(&(df.fx - (t.u * z[1] + t.w * z[2])))
+            df.kq + t.jq.component_mul(z) + self.pt.jxq_tr_mul(&(df.fx - (t.u * z[1] + t.w * z[2])))
         } else {
-            df.kq + c.jxq_tr_mul(&df.fx)
+            df.kq + self.pt.jxq_tr_mul(&df.fx)
         }
     }
 }
