@@ -285,9 +285,15 @@ fn tau_q_qd<S: Lane>(
     (Matrix3::from_columns(&[a0.0, a1.0, a2.0]), Matrix3::from_columns(&[a0.1, a1.1, a2.1]))
 }
 
-/// M(q) = ∂τ/∂q̈, column j the tangent along q̈_j, at J_xq and the elbows' derivatives of `pt`
-/// (its motion is not read): the terms of the models' bases that carry q̈, without those
-/// that vanish at (q̇, q̈) = (0, e_j), which [`super::mass_matrix`] computes as well.
+/// M(q) = ∂τ/∂q̈ at configuration `c`: column j the tangent along q̈_j, the terms of the
+/// models' bases that carry q̈.
+#[inline(always)]
+pub(crate) fn mass_matrix<S: Lane>(k: &Coefficients, model: Model, c: &Configuration<S>) -> Matrix3<S> {
+    let zero = Vector3::zeros();
+    mass_matrix_of(k, model, c, &Point::new(&k.params, c, &zero, &zero))
+}
+
+/// [`mass_matrix`] at J_xq and the elbows' derivatives of `pt` (its rates are not read).
 #[inline(always)]
 fn mass_matrix_of<S: Lane>(k: &Coefficients, model: Model, c: &Configuration<S>, pt: &Point<S>) -> Matrix3<S> {
     let zero = Vector3::zeros();
@@ -362,11 +368,9 @@ pub(crate) fn forward_dynamics_derivatives<S: Lane>(
     qd: &Vector3<S>,
     tau: &Vector3<S>,
 ) -> Partials<S> {
-    let p = &k.params;
-    // the motion of (q̇, 0): M reads only its J_xq and elbows
-    let minv = spd_inverse(&mass_matrix_of(k, model, c, &Point::new(p, c, qd, &Vector3::zeros())));
+    let minv = spd_inverse(&mass_matrix(k, model, c));
     let qdd = mul(&minv, &(tau - bias_forces(k, model, c, qd)));
-    let (dq, dqd) = tau_q_qd(k, model, c, &Point::new(p, c, qd, &qdd), qd, &qdd);
+    let (dq, dqd) = tau_q_qd(k, model, c, &Point::new(&k.params, c, qd, &qdd), qd, &qdd);
     (-mul(&minv, &dq), -mul(&minv, &dqd), minv)
 }
 

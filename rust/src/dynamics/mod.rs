@@ -30,7 +30,7 @@ use core::str::FromStr;
 
 use nalgebra::{Matrix3, Vector3};
 
-use crate::kinematics::{axis, Configuration, Motion};
+use crate::kinematics::{Configuration, Motion};
 use crate::lanes::Lane;
 use crate::params::Params;
 
@@ -296,34 +296,13 @@ pub(crate) fn bias_forces<S: Lane>(
     inverse_dynamics(k, model, c, qd, &Vector3::zeros())
 }
 
-/// Joint-space mass matrix M(q): column j is τ(q, 0, e_j) without gravity (τ is linear in
-/// q̈; leaving gravity out rather than subtracting it keeps M exact for any g), the forces of
-/// the motion of (q̇, q̈) = (0, e_j): ẋ = Ċ = Ḋ = 0, ẍ = J_xq e_j, C̈ = ∂C/∂q2 (j = 2),
-/// D̈ = ∂D/∂q3 (j = 3).
+/// Joint-space mass matrix M(q) = ∂τ/∂q̈ (τ is linear in q̈): column j the directional
+/// derivative of the models' bases along q̈_j ([`derivatives::mass_matrix`]), the terms that
+/// carry q̈ only, so gravity and the velocity terms never enter (M is exact for any g).
 /// Symmetric positive definite away from singularities when every body has mass.
 #[inline(always)]
 pub(crate) fn mass_matrix<S: Lane>(k: &Coefficients, model: Model, c: &Configuration<S>) -> Matrix3<S> {
-    let jxq = c.jxq();
-    let [tc, _, td, _] = c.elbow_derivatives(&k.params);
-    let column = |j: usize| mass_matrix_column(k, model, c, &jxq, (tc, td), j);
-    Matrix3::from_columns(&[column(0), column(1), column(2)])
-}
-
-/// Column j of M(q), given J_xq, ∂C/∂q2 and ∂D/∂q3.
-#[inline(always)]
-fn mass_matrix_column<S: Lane>(
-    k: &Coefficients,
-    model: Model,
-    c: &Configuration<S>,
-    jxq: &Matrix3<S>,
-    (tc, td): (Vector3<S>, Vector3<S>),
-    j: usize,
-) -> Vector3<S> {
-    let z = Vector3::zeros();
-    let only = |v: Vector3<S>, i: usize| if i == j { v } else { z };
-    let xdd = jxq.column(j).into_owned();
-    let m = Motion { xd: z, xdd, tc, td, cd: z, dd: z, cdd: only(tc, 1), ddd: only(td, 2) };
-    forces_to_tau(c, &forces(k, model, c, &m, &z, &axis(j, S::splat(1.0)), 0.0))
+    derivatives::mass_matrix(k, model, c)
 }
 
 /// The Cholesky factor L of a symmetric 3×3 matrix (lower triangle read), M = L·Lᵀ, and the
