@@ -220,12 +220,14 @@ impl<const K: usize> Group<K> for NoGroups {
     }
 }
 
-/// The groups of `R` in lanes `S` of `L` samples.
-struct InLanes<'a, R, S, const L: usize, const W: usize>(&'a R, PhantomData<fn() -> S>);
-impl<R: Rows<W>, S: Lanes<L>, const L: usize, const W: usize, const K: usize> Group<K> for InLanes<'_, R, S, L, W> {
+/// The groups of `R` in lanes `S` of `L` samples, at the instruction set `I`.
+struct InLanes<'a, R, S, I, const L: usize, const W: usize>(&'a R, PhantomData<fn() -> (S, I)>);
+impl<R: Rows<W>, S: Lanes<L>, I: Isa, const L: usize, const W: usize, const K: usize> Group<K>
+    for InLanes<'_, R, S, I, L, W>
+{
     #[inline(always)]
     fn group(&self, i: usize, outs: &mut [&mut [f64]; K], r: usize) -> bool {
-        self.0.group::<S, L, K>(i, outs, r)
+        self.0.group::<S, I, L, K>(i, outs, r)
     }
 }
 
@@ -233,10 +235,10 @@ impl<R: Rows<W>, S: Lanes<L>, const L: usize, const W: usize, const K: usize> Gr
 /// `S`, written into rows r..r + L of the chunk's `K` outputs, or `false` (nothing written)
 /// where the lanes cannot vouch for them; one sample through the scalar path.
 trait Rows<const W: usize>: Sync {
-    /// whether [`Rows::group`] is inlined whole into the chunk loop (see [`Kernel::INLINED`])
-    const INLINED: bool = true;
+    /// whether the rows may run on the register lanes (see [`Kernel::REGISTER_LANES`])
+    const REGISTER_LANES: bool = true;
     /// Samples i..i + L in lanes into rows r.., or `false`.
-    fn group<S: Lanes<L>, const L: usize, const K: usize>(
+    fn group<S: Lanes<L>, I: Isa, const L: usize, const K: usize>(
         &self,
         i: usize,
         outs: &mut [&mut [f64]; K],
@@ -254,15 +256,15 @@ struct KernelRows<'a, Kn, const NI: usize> {
 }
 
 impl<Kn: Kernel<NI, W>, const NI: usize, const W: usize> Rows<W> for KernelRows<'_, Kn, NI> {
-    const INLINED: bool = Kn::INLINED;
+    const REGISTER_LANES: bool = Kn::REGISTER_LANES;
     #[inline(always)]
-    fn group<S: Lanes<L>, const L: usize, const K: usize>(
+    fn group<S: Lanes<L>, I: Isa, const L: usize, const K: usize>(
         &self,
         i: usize,
         outs: &mut [&mut [f64]; K],
         r: usize,
     ) -> bool {
-        self.mechanism.lanes::<S, Kn, NI, W, K, L>(self.kernel, self.inputs.map(|a| &a[3 * i..3 * (i + L)]), outs, r)
+        self.mechanism.lanes::<S, I, Kn, NI, W, K, L>(self.kernel, self.inputs.map(|a| &a[3 * i..3 * (i + L)]), outs, r)
     }
     // one scalar copy shared by every level's driver (not inlined into each: compile time)
     #[inline(never)]
@@ -288,7 +290,7 @@ impl InverseKinematicsRows<'_> {
 
 impl Rows<3> for InverseKinematicsRows<'_> {
     #[inline(always)]
-    fn group<S: Lanes<L>, const L: usize, const K: usize>(
+    fn group<S: Lanes<L>, I: Isa, const L: usize, const K: usize>(
         &self,
         i: usize,
         outs: &mut [&mut [f64]; K],
@@ -336,7 +338,7 @@ impl Mechanism {
                     widths,
                     Some(name),
                     on_error,
-                    InLanes::<R, $s, $l, W>(rows, PhantomData),
+                    InLanes::<R, $s, $isa, $l, W>(rows, PhantomData),
                     one,
                 )
             };
@@ -346,13 +348,11 @@ impl Mechanism {
                 drive::<NI, W, K, 1, Baseline, _, _>(inputs, outs, widths, Some(name), on_error, NoGroups, one)
             }
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-            Level::Avx2 if R::INLINED => at!(F4Avx, 4, Avx2),
-            // the register lanes' operations are calls where the kernel is not inlined: there,
-            // the portable lanes
+            Level::Avx2 if R::REGISTER_LANES => at!(F4Avx, 4, Avx2),
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
             Level::Avx2 => at!(F4, 4, Avx2),
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-            Level::Avx512 if R::INLINED => at!(F8Avx512, 8, Avx512),
+            Level::Avx512 if R::REGISTER_LANES => at!(F8Avx512, 8, Avx512),
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
             Level::Avx512 => at!(F8, 8, Avx512),
             // Sse2, and elsewhere than on x86 the levels that never are available
@@ -428,7 +428,7 @@ impl Mechanism {
     /// path: a non-finite input or result, or a configuration that fails the checks of
     /// [`Kernel::LEVEL`].
     #[inline(always)]
-    fn lanes<S, Kn, const NI: usize, const W: usize, const K: usize, const L: usize>(
+    fn lanes<S, I, Kn, const NI: usize, const W: usize, const K: usize, const L: usize>(
         &self,
         kernel: &Kn,
         block: [&[f64]; NI],
@@ -437,6 +437,7 @@ impl Mechanism {
     ) -> bool
     where
         S: Lanes<L>,
+        I: Isa,
         Kn: Kernel<NI, W>,
     {
         let mut finite = true;
@@ -456,7 +457,7 @@ impl Mechanism {
         if !c.lanes_pass(self.params(), &fk, Kn::LEVEL, self.singular_tol()) {
             return false;
         }
-        let out = kernel.eval(self.coefficients(), &c, &args);
+        let out = kernel.eval_at::<S, I>(self.coefficients(), &c, &args);
         if !S::all_finite(out) {
             return false;
         }

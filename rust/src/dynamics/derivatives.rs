@@ -15,7 +15,9 @@
 //!   parameter sums;
 //! - τ = K_q + Jq z with Jxᵀ z = F_x: δτ = δK_q + δJq z + Jq Jx⁻ᵀ (δF_x − δu z2 − δw z3).
 //!
-//! ∂τ/∂q̈ is M(q) (τ is linear in q̈), ∂τ/∂q̇ adds the friction's diagonal. The forward
+//! ∂τ/∂q̈ is M(q) (τ is linear in q̈), column j the tangent along q̈_j (only the accelerations
+//! move: δẍ = J_xq e_j, δC̈ = ∂C/∂q2 δq̈2, δD̈ = ∂D/∂q3 δq̈3); ∂τ/∂q̇ adds the friction's
+//! diagonal. The forward
 //! dynamics' derivatives follow from the inverse ones (Carpentier & Mansard 2018):
 //! ∂q̈/∂q = −M⁻¹ ∂τ/∂q and ∂q̈/∂q̇ = −M⁻¹ ∂τ/∂q̇ at q̈ = FD(q, q̇, τ), and ∂q̈/∂τ = M⁻¹.
 //!
@@ -32,7 +34,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::{bias_forces, cholesky, distributed, forces, lumped, mass_matrix, Coefficients, Contract, Forces, Model};
+use super::{bias_forces, cholesky, distributed, forces, lumped, Coefficients, Contract, Forces, Model};
 use crate::kinematics::{Configuration, Motion};
 use crate::lanes::Lane;
 use crate::params::Params;
@@ -40,17 +42,17 @@ use crate::params::Params;
 /// Three 3×3 matrices of partial derivatives, entry (i, j) = ∂out_i/∂in_j.
 pub(crate) type Partials<S> = (Matrix3<S>, Matrix3<S>, Matrix3<S>);
 
-/// The directional derivatives, along q_j or q̇_j (q̈ fixed: M = ∂τ/∂q̈ comes from
-/// [`mass_matrix`]), of what the dynamics reads. Each field is the derivative of the field of
-/// the same name of [`Configuration`] or [`Motion`]; the position-level ones are zero along
-/// q̇. The direction is known when the code is compiled (every call is inlined with a
-/// constant `j`), so that the terms it zeroes are skipped by [`Tangent::along_c`] and the
-/// like rather than multiplied by zero.
+/// The directional derivatives, along q_j, q̇_j or q̈_j, of what the dynamics reads. Each
+/// field is the derivative of the field of the same name of [`Configuration`] or [`Motion`];
+/// the position-level ones are zero along q̇ and q̈, the rates too along q̈. The direction
+/// is known when the code is compiled (every call is inlined with a constant `j`), so that
+/// the terms it zeroes are skipped by [`Tangent::along_c`] and the like rather than
+/// multiplied by zero.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Tangent<S: Lane> {
-    /// the direction: along q_j (`rate` false) or q̇_j (`rate` true)
+    /// the direction: along q_j, q̇_j or q̈_j
     j: usize,
-    rate: bool,
+    along: Along,
     /// position level: δx, δu, δw, δ(diagonal of Jq), δs, δ(sin q2, cos q2), δ(sin q3, cos q3),
     /// δ(∂C/∂q2), δ(∂D/∂q3)
     pub x: Vector3<S>,
@@ -71,6 +73,14 @@ pub(crate) struct Tangent<S: Lane> {
     pub ddd: Vector3<S>,
 }
 
+/// Which input a [`Tangent`] moves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Along {
+    Q,
+    Qd,
+    Qdd,
+}
+
 /// The motion at (q, q̇, q̈) with what every direction's tangent reads: J_xq and the
 /// derivatives of the elbows C, D.
 struct Point<S: Lane> {
@@ -84,31 +94,63 @@ impl<S: Lane> Point<S> {
     fn new(p: &Params, c: &Configuration<S>, qd: &Vector3<S>, qdd: &Vector3<S>) -> Self {
         Point { m: c.motion(p, qd, qdd), jxq: c.jxq(), elbow: c.elbow_derivatives(p) }
     }
+
+    /// J_xqᵀ·f from J_xq itself, whose first row is (1, 0, 0) exactly (x1 = q1): 6
+    /// multiplications where [`Configuration::jxq_tr_mul`] solves with Jx.
+    #[inline(always)]
+    fn jxq_tr_mul(&self, f: &Vector3<S>) -> Vector3<S> {
+        let j = &self.jxq;
+        Vector3::new(
+            f[0] + (j[(1, 0)] * f[1] + j[(2, 0)] * f[2]),
+            j[(1, 1)] * f[1] + j[(2, 1)] * f[2],
+            j[(1, 2)] * f[1] + j[(2, 2)] * f[2],
+        )
+    }
+}
+
+/// Jx⁻¹·(0, r1, r2): what the velocity and acceleration constraints give along q (δẋ1 = δẍ1
+/// = 0), without [`Configuration::jx_solve`]'s terms of the first component.
+#[inline(always)]
+fn jx_solve_rows<S: Lane>(c: &Configuration<S>, r1: S, r2: S) -> Vector3<S> {
+    let (u, w, k) = (&c.u, &c.w, c.inv_det_jx);
+    Vector3::new(S::zero(), (w[2] * r1 - u[2] * r2) * k, (u[1] * r2 - w[1] * r1) * k)
 }
 
 impl<S: Lane> Tangent<S> {
     /// Whether the configuration moves (along q).
     #[inline(always)]
     pub fn moves(&self) -> bool {
-        !self.rate
+        self.along == Along::Q
+    }
+
+    /// Whether the rates ẋ, Ċ, Ḋ move (along q and q̇; along q̈ only the accelerations do).
+    #[inline(always)]
+    pub fn rates_move(&self) -> bool {
+        self.along != Along::Qdd
     }
 
     /// Whether q2 moves, hence C and ∂C/∂q2 (along q2).
     #[inline(always)]
     pub fn along_c(&self) -> bool {
-        !self.rate && self.j == 1
+        self.along == Along::Q && self.j == 1
     }
 
     /// Whether q3 moves, hence D and ∂D/∂q3 (along q3).
     #[inline(always)]
     pub fn along_d(&self) -> bool {
-        !self.rate && self.j == 2
+        self.along == Along::Q && self.j == 2
     }
 
     /// Whether q̇_i moves (along q̇_i, δq̇_i = 1).
     #[inline(always)]
     pub fn along_rate(&self, i: usize) -> bool {
-        self.rate && self.j == i
+        self.along == Along::Qd && self.j == i
+    }
+
+    /// Whether q̈_i moves (along q̈_i, δq̈_i = 1).
+    #[inline(always)]
+    pub fn along_acceleration(&self, i: usize) -> bool {
+        self.along == Along::Qdd && self.j == i
     }
 
     /// Along q_j (j = 0, 1, 2) at the rates (q̇, q̈) of `pt`.
@@ -121,7 +163,7 @@ impl<S: Lane> Tangent<S> {
         let x = pt.jxq.column(j).into_owned();
         let mut t = Tangent {
             j,
-            rate: false,
+            along: Along::Q,
             x,
             u: x,
             w: x,
@@ -160,7 +202,7 @@ impl<S: Lane> Tangent<S> {
             t.ddd = td2 * qdd[2] - td * (qd[2] * qd[2]);
             r2 = c.w.dot(&t.dd) - t.w.dot(&vd);
         }
-        t.xd = c.jx_solve(&Vector3::new(z, r1, r2));
+        t.xd = jx_solve_rows(c, r1, r2);
         // acceleration constraints: u·δẍ = u·δC̈ − δu·(ẍ − C̈) − 2 (ẋ − Ċ)·(δẋ − δĊ), δẍ1 = 0
         let two = S::splat(2.0);
         let mut a1 = -t.u.dot(&(pt.m.xdd - pt.m.cdd)) - two * vc.dot(&(t.xd - t.cd));
@@ -171,7 +213,7 @@ impl<S: Lane> Tangent<S> {
         if t.along_d() {
             a2 += c.w.dot(&t.ddd);
         }
-        t.xdd = c.jx_solve(&Vector3::new(z, a1, a2));
+        t.xdd = jx_solve_rows(c, a1, a2);
         t
     }
 
@@ -181,11 +223,32 @@ impl<S: Lane> Tangent<S> {
     /// and ∂p̈/∂q̇ = 2 J̇_p).
     #[inline(always)]
     fn along_qd(pt: &Point<S>, tq: &Self, j: usize) -> Self {
-        let (z, zv, two) = (S::zero(), Vector3::zeros(), S::splat(2.0));
+        let (zv, two) = (Vector3::zeros(), S::splat(2.0));
         let [tc, _, td, _] = pt.elbow;
+        let rates = [if j == 1 { tc } else { zv }, if j == 2 { td } else { zv }];
+        let accelerations = [tq.xd * two, tq.cd * two, tq.dd * two];
+        Self::at_rest(j, Along::Qd, pt.jxq.column(j).into_owned(), rates, accelerations)
+    }
+
+    /// Along q̈_j (j = 0, 1, 2): only the accelerations move, δẍ = J_xq e_j, δC̈ = ∂C/∂q2 δq̈2,
+    /// δD̈ = ∂D/∂q3 δq̈3 (τ is linear in q̈: the tangent's δτ is column j of M(q)).
+    #[inline(always)]
+    fn along_qdd(pt: &Point<S>, j: usize) -> Self {
+        let zv = Vector3::zeros();
+        let [tc, _, td, _] = pt.elbow;
+        let accelerations = [pt.jxq.column(j).into_owned(), if j == 1 { tc } else { zv }, if j == 2 { td } else { zv }];
+        Self::at_rest(j, Along::Qdd, zv, [zv, zv], accelerations)
+    }
+
+    /// A direction along which the configuration stays: δẋ = `xd`, (δĊ, δḊ) = `rates`,
+    /// (δẍ, δC̈, δD̈) = `accelerations`.
+    #[inline(always)]
+    fn at_rest(j: usize, along: Along, xd: Vector3<S>, rates: [Vector3<S>; 2], accelerations: [Vector3<S>; 3]) -> Self {
+        let (z, zv) = (S::zero(), Vector3::zeros());
+        let ([cd, dd], [xdd, cdd, ddd]) = (rates, accelerations);
         Tangent {
             j,
-            rate: true,
+            along,
             x: zv,
             u: zv,
             w: zv,
@@ -195,35 +258,51 @@ impl<S: Lane> Tangent<S> {
             sc3: (z, z),
             tc: zv,
             td: zv,
-            xd: pt.jxq.column(j).into_owned(),
-            xdd: tq.xd * two,
-            cd: if j == 1 { tc } else { zv },
-            dd: if j == 2 { td } else { zv },
-            cdd: tq.cd * two,
-            ddd: tq.dd * two,
+            xd,
+            xdd,
+            cd,
+            dd,
+            cdd,
+            ddd,
         }
     }
 }
 
-/// (∂τ/∂q, ∂τ/∂q̇) at (q, q̇, q̈).
+/// (∂τ/∂q, ∂τ/∂q̇) at (q, q̇, q̈), the motion `pt` of (q̇, q̈).
 #[inline(always)]
-pub(crate) fn tau_q_qd<S: Lane>(
+fn tau_q_qd<S: Lane>(
     k: &Coefficients,
     model: Model,
     c: &Configuration<S>,
+    pt: &Point<S>,
     qd: &Vector3<S>,
     qdd: &Vector3<S>,
 ) -> (Matrix3<S>, Matrix3<S>) {
-    let p = &k.params;
-    let pt = Point::new(p, c, qd, qdd);
-    let z = c.jx_solve_transposed(&forces(k, model, c, &pt.m, qd, qdd, p.g()).fx);
+    let z = c.jx_solve_transposed(&forces(k, model, c, &pt.m, qd, qdd, k.params.g()).fx);
     let friction = k.friction.derivative(qd);
-    let at = Columns { k, model, c, pt: &pt, z: &z, qd, qdd };
+    let at = Columns { k, model, c, pt, z: &z, qd, qdd };
     let (a0, a1, a2) = (at.along(0, &friction), at.along(1, &friction), at.along(2, &friction));
     (Matrix3::from_columns(&[a0.0, a1.0, a2.0]), Matrix3::from_columns(&[a0.1, a1.1, a2.1]))
 }
 
-/// What the columns of ∂τ/∂q and ∂τ/∂q̇ are computed from.
+/// M(q) = ∂τ/∂q̈ at configuration `c`: column j the tangent along q̈_j, the terms of the
+/// models' bases that carry q̈.
+#[inline(always)]
+pub(crate) fn mass_matrix<S: Lane>(k: &Coefficients, model: Model, c: &Configuration<S>) -> Matrix3<S> {
+    let zero = Vector3::zeros();
+    mass_matrix_of(k, model, c, &Point::new(&k.params, c, &zero, &zero))
+}
+
+/// [`mass_matrix`] at J_xq and the elbows' derivatives of `pt` (its rates are not read).
+#[inline(always)]
+fn mass_matrix_of<S: Lane>(k: &Coefficients, model: Model, c: &Configuration<S>, pt: &Point<S>) -> Matrix3<S> {
+    let zero = Vector3::zeros();
+    let at = Columns { k, model, c, pt, z: &zero, qd: &zero, qdd: &zero };
+    let column = |j| at.tau(&Tangent::along_qdd(pt, j));
+    Matrix3::from_columns(&[column(0), column(1), column(2)])
+}
+
+/// What the columns of ∂τ/∂q, ∂τ/∂q̇ and ∂τ/∂q̈ are computed from.
 struct Columns<'a, S: Lane> {
     k: &'a Coefficients,
     model: Model,
@@ -258,9 +337,9 @@ impl<S: Lane> Columns<'_, S> {
         if t.moves() {
             // δ(Jx⁻ᵀ F_x) = Jx⁻ᵀ (δF_x − δJxᵀ z), δJxᵀ z = δu z2 + δw z3 (the first row of Jx
             // is constant)
-            df.kq + t.jq.component_mul(z) + c.jxq_tr_mul(&(df.fx - (t.u * z[1] + t.w * z[2])))
+            df.kq + t.jq.component_mul(z) + self.pt.jxq_tr_mul(&(df.fx - (t.u * z[1] + t.w * z[2])))
         } else {
-            df.kq + c.jxq_tr_mul(&df.fx)
+            df.kq + self.pt.jxq_tr_mul(&df.fx)
         }
     }
 }
@@ -274,8 +353,9 @@ pub(crate) fn inverse_dynamics_derivatives<S: Lane>(
     qd: &Vector3<S>,
     qdd: &Vector3<S>,
 ) -> Partials<S> {
-    let (dq, dqd) = tau_q_qd(k, model, c, qd, qdd);
-    (dq, dqd, mass_matrix(k, model, c))
+    let pt = Point::new(&k.params, c, qd, qdd);
+    let (dq, dqd) = tau_q_qd(k, model, c, &pt, qd, qdd);
+    (dq, dqd, mass_matrix_of(k, model, c, &pt))
 }
 
 /// (∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂τ = M⁻¹) at q̈ = M⁻¹(τ − h), for the configuration `c` of q. Where M
@@ -290,7 +370,7 @@ pub(crate) fn forward_dynamics_derivatives<S: Lane>(
 ) -> Partials<S> {
     let minv = spd_inverse(&mass_matrix(k, model, c));
     let qdd = mul(&minv, &(tau - bias_forces(k, model, c, qd)));
-    let (dq, dqd) = tau_q_qd(k, model, c, qd, &qdd);
+    let (dq, dqd) = tau_q_qd(k, model, c, &Point::new(&k.params, c, qd, &qdd), qd, &qdd);
     (-mul(&minv, &dq), -mul(&minv, &dqd), minv)
 }
 
@@ -309,10 +389,18 @@ fn spd_inverse<S: Lane>(m: &Matrix3<S>) -> Matrix3<S> {
     mul(&li.transpose(), &li)
 }
 
-/// a·b for 3×3 matrices (or a 3×3 matrix and a column), over any lane type.
+/// a·b for 3×3 matrices (or a 3×3 matrix and a column), over any lane type (entry by entry:
+/// nalgebra's `from_fn` was left a call, at the baseline instruction set, in the SIMD levels).
 #[inline(always)]
 fn mul<S: Lane, const C: usize>(a: &Matrix3<S>, b: &nalgebra::SMatrix<S, 3, C>) -> nalgebra::SMatrix<S, 3, C> {
-    nalgebra::SMatrix::from_fn(|i, j| a.row(i).transpose().dot(&b.column(j)))
+    let mut out = *b;
+    for j in 0..C {
+        let (b0, b1, b2) = (b[(0, j)], b[(1, j)], b[(2, j)]);
+        for i in 0..3 {
+            out[(i, j)] = a[(i, 0)] * b0 + a[(i, 1)] * b1 + a[(i, 2)] * b2;
+        }
+    }
+    out
 }
 
 /// The derivatives of the motion: ∂x/∂q, ∂ẋ/∂q, ∂ẋ/∂q̇, ∂ẍ/∂q, ∂ẍ/∂q̇, ∂ẍ/∂q̈, where
