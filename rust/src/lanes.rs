@@ -8,7 +8,9 @@
 //!
 //! Every algorithm is written once over [`Lane`]; this module is the seam where wider SIMD
 //! lanes plug in, and dual numbers ([`crate::dual::Dual`], generic over the lane) ride on
-//! whatever lanes exist.
+//! whatever lanes exist. On x86 the `avx2` level's lanes are a crate-private four-lane type
+//! held in one AVX register and computed with AVX intrinsics (`F4Avx`), the same bits as
+//! [`F4`].
 
 use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
 
@@ -44,6 +46,26 @@ pub trait Lanes<const L: usize>: Lane {
     fn load(a: &[f64], stride: usize, offset: usize) -> Self;
     /// The values of the lanes.
     fn to_array(self) -> [f64; L];
+    /// Whether every lane of every one of `values` is finite, tested at once: v·0 is ±0 for
+    /// a finite v and NaN for ±∞ and NaN, so that their sum is zero only if all are finite.
+    #[inline(always)]
+    fn all_finite(values: impl IntoIterator<Item = Self>) -> bool {
+        let mut probe = Self::zero();
+        for v in values {
+            probe += v * Self::zero();
+        }
+        let mut ok = true;
+        for p in probe.to_array() {
+            ok &= p == 0.0;
+        }
+        ok
+    }
+}
+
+/// Whether every lane of a mask is set (every lane tested: no branch per lane).
+#[inline(always)]
+pub fn all<const L: usize>(mask: [bool; L]) -> bool {
+    mask.into_iter().fold(true, |a, b| a & b)
 }
 
 #[inline(always)]
@@ -215,3 +237,157 @@ lane_type!(
     /// Eight f64 lanes: eight samples computed together (one AVX-512 register).
     F8, 8, 64
 );
+
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+pub(crate) use avx::{F4Avx, F8Avx512};
+
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+mod avx {
+    #[cfg(target_arch = "x86")]
+    use core::arch::x86::*;
+    #[cfg(target_arch = "x86_64")]
+    use core::arch::x86_64::*;
+    use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
+
+    use num_traits::Zero;
+
+    use super::{Lane, Lanes, F4, F8};
+
+    /// A lane type of `$l` f64 in one register of type `$v`, the same values and bits as the
+    /// portable `$portable`, its arithmetic the intrinsics `$add` … `$xor`.
+    macro_rules! register_lanes {
+        ($(#[$doc:meta])* $name:ident, $portable:ident, $l:literal, $v:ty,
+            $add:ident, $sub:ident, $mul:ident, $div:ident, $sqrt:ident, $xor:ident) => {
+            $(#[$doc])*
+            #[derive(Clone, Copy, Debug)]
+            pub struct $name($v);
+
+            impl $name {
+                #[inline(always)]
+                fn from_array(a: [f64; $l]) -> Self {
+                    // SAFETY: the register type is $l f64 side by side, like [f64; $l]
+                    $name(unsafe { core::mem::transmute::<[f64; $l], $v>(a) })
+                }
+                /// `f` of the lanes as the portable type: the operations other than the
+                /// arithmetic, with its very code.
+                #[inline(always)]
+                fn via(self, f: impl Fn($portable) -> $portable) -> Self {
+                    Self::from_array(f($portable(self.to_array())).0)
+                }
+            }
+
+            impl PartialEq for $name {
+                fn eq(&self, o: &Self) -> bool {
+                    self.to_array() == o.to_array()
+                }
+            }
+
+            register_lanes!(@op $name: Add add AddAssign add_assign $add, Sub sub SubAssign sub_assign $sub,
+                Mul mul MulAssign mul_assign $mul, Div div DivAssign div_assign $div);
+
+            impl Neg for $name {
+                type Output = $name;
+                #[inline(always)]
+                fn neg(self) -> $name {
+                    // SAFETY: as for the arithmetic (register_lanes!)
+                    $name(unsafe { $xor(self.0, Self::splat(-0.0).0) })
+                }
+            }
+
+            impl Zero for $name {
+                fn zero() -> Self {
+                    Self::splat(0.0)
+                }
+                fn is_zero(&self) -> bool {
+                    self.to_array() == [0.0; $l]
+                }
+            }
+
+            impl Lane for $name {
+                #[inline(always)]
+                fn splat(v: f64) -> Self {
+                    Self::from_array([v; $l])
+                }
+                #[inline(always)]
+                fn sqrt(self) -> Self {
+                    // SAFETY: as for the arithmetic (register_lanes!)
+                    $name(unsafe { $sqrt(self.0) })
+                }
+                #[inline(always)]
+                fn max0(self) -> Self {
+                    self.via($portable::max0)
+                }
+                #[inline(always)]
+                fn sin_cos(self) -> (Self, Self) {
+                    let (s, c) = $portable(self.to_array()).sin_cos();
+                    (Self::from_array(s.0), Self::from_array(c.0))
+                }
+                #[inline(always)]
+                fn tanh(self) -> Self {
+                    self.via($portable::tanh)
+                }
+                #[inline(always)]
+                fn sign(self) -> Self {
+                    self.via($portable::sign)
+                }
+                #[inline(always)]
+                fn if_positive(self, a: Self, b: Self) -> Self {
+                    self.via(|s| s.if_positive($portable(a.to_array()), $portable(b.to_array())))
+                }
+            }
+
+            impl Lanes<$l> for $name {
+                #[inline(always)]
+                fn load(a: &[f64], stride: usize, offset: usize) -> Self {
+                    Self::from_array($portable::load(a, stride, offset).0)
+                }
+                #[inline(always)]
+                fn to_array(self) -> [f64; $l] {
+                    // SAFETY: as in from_array
+                    unsafe { core::mem::transmute::<$v, [f64; $l]>(self.0) }
+                }
+            }
+        };
+        (@op $name:ident: $($tr:ident $f:ident $atr:ident $af:ident $intr:ident),*) => {$(
+            impl $tr for $name {
+                type Output = $name;
+                #[inline(always)]
+                fn $f(self, o: $name) -> $name {
+                    // SAFETY: a value of this type exists only where the CPU has the
+                    // intrinsic's instruction set (see the type's documentation)
+                    $name(unsafe { $intr(self.0, o.0) })
+                }
+            }
+            impl $atr for $name {
+                #[inline(always)]
+                fn $af(&mut self, o: $name) {
+                    *self = self.$f(o)
+                }
+            }
+        )*};
+    }
+
+    register_lanes!(
+        /// Four f64 lanes in one AVX register, the lanes of the `avx2` level: the same values
+        /// and bits as [`F4`], but its arithmetic is AVX intrinsics on one `__m256d`, so that
+        /// the compiler keeps each value in a register instead of re-vectorising four scalar
+        /// lanes (which it did with shuffles, spills and some lanes left scalar: 376
+        /// instructions a sample for batched lumped inverse dynamics against 214 with this
+        /// type).
+        ///
+        /// A value of it must exist only in code that runs on a CPU with AVX and is compiled
+        /// for it: the batch driver's `avx2` chunk loop ([`crate::simd`]), behind run-time
+        /// detection, for the kernels whose evaluation is inlined whole (`Kernel::REGISTER_LANES`;
+        /// in code compiled without AVX its operations are calls). Hence crate-private.
+        F4Avx, F4, 4, __m256d, _mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd, _mm256_div_pd, _mm256_sqrt_pd,
+        _mm256_xor_pd
+    );
+
+    register_lanes!(
+        /// Eight f64 lanes in one AVX-512 register, the lanes of the `avx512` level: [`F8`]'s
+        /// values and bits with AVX-512F/DQ intrinsics on one `__m512d`, under the same rule
+        /// as [`F4Avx`] (a value only in the `avx512` chunk loop, behind run-time detection).
+        F8Avx512, F8, 8, __m512d, _mm512_add_pd, _mm512_sub_pd, _mm512_mul_pd, _mm512_div_pd, _mm512_sqrt_pd,
+        _mm512_xor_pd
+    );
+}

@@ -7,11 +7,11 @@
 //! |----------|-------|--------------------------------------------------|
 //! | `scalar` | 1     | one sample at a time through the checked f64 path |
 //! | `sse2`   | 4     | [`F4`](crate::lanes::F4) at the compile target's baseline (SSE2 on x86-64; the same portable lanes, e.g. NEON on aarch64, elsewhere) |
-//! | `avx2`   | 4     | F4 in one AVX2 register, with FMA available to the compiler |
-//! | `avx512` | 8     | [`F8`](crate::lanes::F8) in one AVX-512 register (AVX-512F, DQ, VL) |
+//! | `avx2`   | 4     | four lanes in one AVX register, computed with AVX intrinsics (`lanes::F4Avx`; [`F4`](crate::lanes::F4) for the kernels not inlined into the chunk loop), FMA available to the compiler |
+//! | `avx512` | 8     | eight lanes in one AVX-512 register, computed with AVX-512F/DQ intrinsics (`lanes::F8Avx512`; [`F8`](crate::lanes::F8) for the kernels not inlined), AVX-512F, DQ, VL |
 //!
-//! The default is [`best`]: `avx2` where the CPU has it (also on AVX-512 CPUs, where it
-//! measured faster), else `sse2`; the environment variable `ASYMBOT_SIMD` (`scalar`, `sse2`,
+//! The default is [`best`]: `avx2` where the CPU has it (also on AVX-512 CPUs, see there),
+//! else `sse2`; the environment variable `ASYMBOT_SIMD` (`scalar`, `sse2`,
 //! `avx2` or `avx512`, read once) forces one. An unknown value, or a level the CPU lacks, is
 //! reported on stderr and the default level is used instead. Every level
 //! gives the same bits: the kernels are IEEE operations lane by lane (Rust does not contract
@@ -108,9 +108,10 @@ impl std::error::Error for UnknownLevel {}
 impl std::error::Error for Unavailable {}
 
 /// The default level: `avx2` where the CPU has it, else `sse2`. Not `avx512` even where the
-/// CPU has it: eight lanes took 0.9–1.5 × the time of four in AVX2 for the dynamics on this
-/// project's Xeon (docs/performance.md); `ASYMBOT_SIMD=avx512` or
-/// [`crate::Mechanism::with_simd_level`] selects it.
+/// CPU has it: on this project's Xeon its eight register lanes make inverse dynamics faster
+/// (16–17 against 23 ns a sample at N = 1e3), but the derivative kernels, which run on the
+/// portable lanes, take 1.7–2.3 × as long as at `avx2` (docs/performance.md);
+/// `ASYMBOT_SIMD=avx512` or [`crate::Mechanism::with_simd_level`] selects it.
 pub fn best() -> Level {
     [Level::Avx2, Level::Sse2].into_iter().find(|l| l.available()).unwrap_or(Level::Sse2)
 }
@@ -165,11 +166,21 @@ mod detect {
     }
 }
 
-/// An instruction set the batch driver compiles a chunk loop for: `run(f)` calls `f`
+/// Work that [`Isa::run`] compiles for an instruction set: its `run` is `#[inline(always)]`
+/// (a closure's call is not always inlined, and what is not inlined is compiled without the
+/// instruction set).
+pub(crate) trait Job {
+    /// what the job returns
+    type Output;
+    /// Does the job.
+    fn run(self) -> Self::Output;
+}
+
+/// An instruction set the batch driver compiles a chunk loop for: `run(job)` runs `job`
 /// inlined into a function with these target features.
 pub(crate) trait Isa {
-    /// `f()`, compiled for this instruction set.
-    fn run<T>(f: impl FnOnce() -> T) -> T;
+    /// `job.run()`, compiled for this instruction set.
+    fn run<J: Job>(job: J) -> J::Output;
     /// `f()`, compiled for this instruction set in a function of its own that is called, not
     /// inlined: for kernels too large to be inlined into the chunk loop of `run` (which would
     /// leave them at the baseline, see `Kernel::eval_at` in rust/src/mechanism.rs).
@@ -180,8 +191,8 @@ pub(crate) trait Isa {
 pub(crate) struct Baseline;
 impl Isa for Baseline {
     #[inline(always)]
-    fn run<T>(f: impl FnOnce() -> T) -> T {
-        f()
+    fn run<J: Job>(job: J) -> J::Output {
+        job.run()
     }
     #[inline(never)]
     fn apart<T>(f: impl FnOnce() -> T) -> T {
@@ -194,7 +205,7 @@ pub(crate) use x86::{Avx2, Avx512};
 
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 mod x86 {
-    use super::{Isa, Level};
+    use super::{Isa, Job, Level};
 
     /// AVX2 and FMA (the `avx2` level).
     pub(crate) struct Avx2;
@@ -202,13 +213,13 @@ mod x86 {
     pub(crate) struct Avx512;
 
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn avx2<T>(f: impl FnOnce() -> T) -> T {
-        f()
+    unsafe fn avx2<J: Job>(job: J) -> J::Output {
+        job.run()
     }
 
     #[target_feature(enable = "avx2,fma,avx512f,avx512dq,avx512vl")]
-    unsafe fn avx512<T>(f: impl FnOnce() -> T) -> T {
-        f()
+    unsafe fn avx512<J: Job>(job: J) -> J::Output {
+        job.run()
     }
 
     #[target_feature(enable = "avx2,fma")]
@@ -225,11 +236,11 @@ mod x86 {
 
     impl Isa for Avx2 {
         #[inline(always)]
-        fn run<T>(f: impl FnOnce() -> T) -> T {
+        fn run<J: Job>(job: J) -> J::Output {
             assert!(Level::Avx2.available(), "the avx2 level on a CPU without AVX2 and FMA");
             // SAFETY: the CPU has AVX2 and FMA (run-time detection of Level::available, just
             // checked), all that `avx2` enables.
-            unsafe { avx2(f) }
+            unsafe { avx2(job) }
         }
         #[inline(always)]
         fn apart<T>(f: impl FnOnce() -> T) -> T {
@@ -241,11 +252,11 @@ mod x86 {
 
     impl Isa for Avx512 {
         #[inline(always)]
-        fn run<T>(f: impl FnOnce() -> T) -> T {
+        fn run<J: Job>(job: J) -> J::Output {
             assert!(Level::Avx512.available(), "the avx512 level on a CPU without AVX-512F/DQ/VL");
             // SAFETY: the CPU has AVX-512F, DQ, VL, AVX2 and FMA (run-time detection of
             // Level::available, just checked), all that `avx512` enables.
-            unsafe { avx512(f) }
+            unsafe { avx512(job) }
         }
         #[inline(always)]
         fn apart<T>(f: impl FnOnce() -> T) -> T {
