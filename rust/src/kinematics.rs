@@ -213,7 +213,10 @@ fn passes(p: &Params, level: Level, tol: f64, fk: Fk, [x2, det_jx, s]: [f64; 3],
 /// The vector with `v` at index `j` and zeros elsewhere.
 #[inline(always)]
 pub(crate) fn axis<S: Lane>(j: usize, v: S) -> Vector3<S> {
-    Vector3::from_fn(|i, _| if i == j { v } else { S::zero() })
+    // no from_fn: its closure is not always inlined, and then not compiled for the batch's lanes
+    let mut e = Vector3::zeros();
+    e[j] = v;
+    e
 }
 
 /// Which assembly modes inverse kinematics accepts.

@@ -298,8 +298,12 @@ pub(crate) fn mass_matrix<S: Lane>(k: &Coefficients, model: Model, c: &Configura
 fn mass_matrix_of<S: Lane>(k: &Coefficients, model: Model, c: &Configuration<S>, pt: &Point<S>) -> Matrix3<S> {
     let zero = Vector3::zeros();
     let at = Columns { k, model, c, pt, z: &zero, qd: &zero, qdd: &zero };
-    let column = |j| at.tau(&Tangent::along_qdd(pt, j));
-    Matrix3::from_columns(&[column(0), column(1), column(2)])
+    // no closure for the columns: one not inlined is not compiled for the batch's lanes
+    Matrix3::from_columns(&[
+        at.tau(&Tangent::along_qdd(pt, 0)),
+        at.tau(&Tangent::along_qdd(pt, 1)),
+        at.tau(&Tangent::along_qdd(pt, 2)),
+    ])
 }
 
 /// What the columns of ∂τ/∂q, ∂τ/∂q̇ and ∂τ/∂q̈ are computed from.

@@ -85,14 +85,12 @@ pub(crate) fn tangent<S: Lane>(
         t.xdd[1] * inv_s * inv_s
     };
 
-    let distal = |r: &Vector3<S>, rd: Vector3<S>, rdd: Vector3<S>| (rdd + r * (rd.dot(&rd) * inv_a22)) * inv_a22;
     let (vc, vd) = (m.xd - m.cd, m.xd - m.dd);
-    // δ of (r̈ + r |ṙ|²/a2²)/a2², without the δr term
-    let d_distal = |r: &Vector3<S>, rd: &Vector3<S>, drd: Vector3<S>, drdd: Vector3<S>| {
-        (drdd + r * (two * rd.dot(&drd) * inv_a22)) * inv_a22
-    };
     let (mut df_ce, mut df_df) = if t.rates_move() {
-        (d_distal(&c.u, &vc, t.xd - t.cd, t.xdd - t.cdd), d_distal(&c.w, &vd, t.xd - t.dd, t.xdd - t.ddd))
+        (
+            d_distal(inv_a22, &c.u, &vc, t.xd - t.cd, t.xdd - t.cdd),
+            d_distal(inv_a22, &c.w, &vd, t.xd - t.dd, t.xdd - t.ddd),
+        )
     } else {
         // along q̈ the rates stay
         ((t.xdd - t.cdd) * inv_a22, (t.xdd - t.ddd) * inv_a22)
@@ -113,13 +111,19 @@ pub(crate) fn tangent<S: Lane>(
     sink.kq(&I_CE, 1, 1.0, -m.tc.dot(&df_ce));
     sink.kq(&I_CE, 2, 1.0, -m.td.dot(&df_df));
     if t.along_c() {
-        sink.kq(&I_CE, 1, 1.0, -t.tc.dot(&distal(&c.u, vc, m.xdd - m.cdd)));
+        sink.kq(&I_CE, 1, 1.0, -t.tc.dot(&distal(inv_a22, &c.u, vc, m.xdd - m.cdd)));
     }
     if t.along_d() {
-        sink.kq(&I_CE, 2, 1.0, -t.td.dot(&distal(&c.w, vd, m.xdd - m.ddd)));
+        sink.kq(&I_CE, 2, 1.0, -t.td.dot(&distal(inv_a22, &c.w, vd, m.xdd - m.ddd)));
     }
     for i in 0..3 {
         sink.fx(&I_CE, i, 1.0, df_ce[i] + df_df[i]);
     }
     sink.fx(&I_PAR, 1, 1.0, d_par);
+}
+
+/// δ of [`distal`] without its δr term: (δr̈ + r 2 ṙ·δṙ/a2²)/a2² (a function, as [`distal`]).
+#[inline(always)]
+fn d_distal<S: Lane>(inv_a22: S, r: &Vector3<S>, rd: &Vector3<S>, drd: Vector3<S>, drdd: Vector3<S>) -> Vector3<S> {
+    (drdd + r * (S::splat(2.0) * rd.dot(&drd) * inv_a22)) * inv_a22
 }

@@ -58,15 +58,20 @@ impl Friction {
         if !self.on {
             return Vector3::zeros();
         }
-        Vector3::from_fn(|i, _| {
-            let fv = S::splat(self.fv[i]);
-            if self.v_eps > 0.0 {
-                let t = (qd[i] / S::splat(self.v_eps)).tanh();
-                fv + S::splat(self.fc[i] / self.v_eps) * (S::splat(1.0) - t * t)
-            } else {
-                fv
-            }
-        })
+        Vector3::new(self.derivative_at(0, qd[0]), self.derivative_at(1, qd[1]), self.derivative_at(2, qd[2]))
+    }
+
+    /// ∂τ_f,i/∂q̇_i at q̇_i = `qd` (a function, not `from_fn`'s closure: a closure is not always
+    /// inlined, and then not compiled for the batch's instruction set).
+    #[inline(always)]
+    fn derivative_at<S: Lane>(&self, i: usize, qd: S) -> S {
+        let fv = S::splat(self.fv[i]);
+        if self.v_eps > 0.0 {
+            let t = (qd / S::splat(self.v_eps)).tanh();
+            fv + S::splat(self.fc[i] / self.v_eps) * (S::splat(1.0) - t * t)
+        } else {
+            fv
+        }
     }
 
     /// τ_f along a path q(s) run forwards (ṡ > 0, q̇ = q′ṡ): [fv∘q′, lo, hi], the viscous
