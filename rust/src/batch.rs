@@ -23,7 +23,7 @@ use crate::error::{BatchError, Error, ErrorCode, Input};
 use crate::kinematics::{self, Assembly, Branch, Configuration, Fk};
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 use crate::lanes::{F4Avx, F8Avx512};
-use crate::lanes::{Lanes, F4, F8};
+use crate::lanes::{Lanes, F4};
 use crate::mechanism::{
     BiasForces, Branches, DynamicsTerms, ForwardDynamics, ForwardDynamicsDerivatives, GravityForces, InverseDynamics,
     InverseDynamicsDerivatives, Jacobians, JointAccelerations, JointRates, Kernel, KinematicsDerivativesKernel,
@@ -235,8 +235,6 @@ impl<R: Rows<W>, S: Lanes<L>, I: Isa, const L: usize, const W: usize, const K: u
 /// `S`, written into rows r..r + L of the chunk's `K` outputs, or `false` (nothing written)
 /// where the lanes cannot vouch for them; one sample through the scalar path.
 trait Rows<const W: usize>: Sync {
-    /// whether the rows may run on the register lanes (see [`Kernel::REGISTER_LANES`])
-    const REGISTER_LANES: bool = true;
     /// Samples i..i + L in lanes into rows r.., or `false`.
     fn group<S: Lanes<L>, I: Isa, const L: usize, const K: usize>(
         &self,
@@ -256,7 +254,6 @@ struct KernelRows<'a, Kn, const NI: usize> {
 }
 
 impl<Kn: Kernel<NI, W>, const NI: usize, const W: usize> Rows<W> for KernelRows<'_, Kn, NI> {
-    const REGISTER_LANES: bool = Kn::REGISTER_LANES;
     #[inline(always)]
     fn group<S: Lanes<L>, I: Isa, const L: usize, const K: usize>(
         &self,
@@ -348,13 +345,9 @@ impl Mechanism {
                 drive::<NI, W, K, 1, Baseline, _, _>(inputs, outs, widths, Some(name), on_error, NoGroups, one)
             }
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-            Level::Avx2 if R::REGISTER_LANES => at!(F4Avx, 4, Avx2),
+            Level::Avx2 => at!(F4Avx, 4, Avx2),
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-            Level::Avx2 => at!(F4, 4, Avx2),
-            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-            Level::Avx512 if R::REGISTER_LANES => at!(F8Avx512, 8, Avx512),
-            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-            Level::Avx512 => at!(F8, 8, Avx512),
+            Level::Avx512 => at!(F8Avx512, 8, Avx512),
             // Sse2, and elsewhere than on x86 the levels that never are available
             _ => at!(F4, 4, Baseline),
         }

@@ -377,8 +377,8 @@ mod avx {
         ///
         /// A value of it must exist only in code that runs on a CPU with AVX and is compiled
         /// for it: the batch driver's `avx2` chunk loop ([`crate::simd`]), behind run-time
-        /// detection, for the kernels whose evaluation is inlined whole (`Kernel::REGISTER_LANES`;
-        /// in code compiled without AVX its operations are calls). Hence crate-private.
+        /// detection (in code compiled without AVX its operations are calls: nothing on a
+        /// kernel's path may stay out of line, see `Kernel::eval`). Hence crate-private.
         F4Avx, F4, 4, __m256d, _mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd, _mm256_div_pd, _mm256_sqrt_pd,
         _mm256_xor_pd
     );

@@ -69,12 +69,11 @@ pub(crate) trait Kernel<const NI: usize, const W: usize>: Sync {
     const WIDTHS: &'static [usize];
     /// what is computed, for the errors
     const QUANTITY: &'static str;
-    /// whether the batch may run the kernel on the register lanes of the `avx2` and `avx512`
-    /// levels (`lanes::F4Avx`, `lanes::F8Avx512`), whose operations are calls in any function
-    /// not inlined into code compiled for the level: only where the whole evaluation is
-    /// inlined; otherwise the portable `F4` and `F8` there
-    const REGISTER_LANES: bool = true;
-    /// The output row at the unchecked-but-valid configuration `c` of `args[0]`.
+    /// The output row at the unchecked-but-valid configuration `c` of `args[0]` (on the
+    /// register lanes of the `avx2` and `avx512` levels too, `lanes::F4Avx` and
+    /// `lanes::F8Avx512`, whose operations are calls in any function not inlined into code
+    /// compiled for the level: no closure or nalgebra `from_fn`/`map` on its path, which are
+    /// not always inlined).
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, args: &[Vector3<S>; NI]) -> [S; W];
     /// [`Kernel::eval`] in the chunk loop of the batched calls, compiled for the instruction
     /// set `I` (default: inlined into the loop).
@@ -337,8 +336,6 @@ impl Kernel<3, 27> for InverseDynamicsDerivatives {
     const INPUTS: [&'static str; 3] = ["q", "qd", "qdd"];
     const WIDTHS: &'static [usize] = &[9, 9, 9];
     const QUANTITY: &'static str = "dtau_dq, dtau_dqd, dtau_dqdd";
-    // closures and nalgebra's from_fn of the derivatives stay out of line
-    const REGISTER_LANES: bool = false;
     #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 27] {
         let (dq, dqd, dqdd) = dynamics::derivatives::inverse_dynamics_derivatives(k, self.0, c, &a[1], &a[2]);
@@ -363,8 +360,6 @@ impl Kernel<3, 27> for ForwardDynamicsDerivatives {
     const INPUTS: [&'static str; 3] = ["q", "qd", "tau"];
     const WIDTHS: &'static [usize] = &[9, 9, 9];
     const QUANTITY: &'static str = "dqdd_dq, dqdd_dqd, dqdd_dtau";
-    // closures and nalgebra's from_fn of the derivatives stay out of line
-    const REGISTER_LANES: bool = false;
     #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 27] {
         let (dq, dqd, dtau) = dynamics::derivatives::forward_dynamics_derivatives(k, self.0, c, &a[1], &a[2]);
