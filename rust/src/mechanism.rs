@@ -342,8 +342,10 @@ impl Kernel<3, 27> for InverseDynamicsDerivatives {
         cat(&[&m9(dq), &m9(dqd), &m9(dqdd)])
     }
     // a function of its own at the level's instruction set: inlined, the chunk loop's group
-    // closure grew too large to be inlined into the loop's target-feature function and ran
-    // at the baseline (167 against 119 ns, lumped, N = 1e3, avx2)
+    // closure once grew too large to be inlined into the loop's target-feature function and
+    // ran at the baseline (167 against 119 ns, lumped, N = 1e3, avx2); with the loop a
+    // `simd::Job` and the register lanes, inlined whole it is compiled for the level but was
+    // slower still (57-64 against 50-51 ns)
     #[inline(always)]
     fn eval_at<S: Lane, I: Isa>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 27] {
         I::apart(
