@@ -108,10 +108,12 @@ impl std::error::Error for UnknownLevel {}
 impl std::error::Error for Unavailable {}
 
 /// The default level: `avx2` where the CPU has it, else `sse2`. Not `avx512` even where the
-/// CPU has it: on this project's Xeon its eight register lanes make inverse dynamics faster
-/// (16–17 against 23 ns a sample at N = 1e3), but the derivative kernels, which run on the
-/// portable lanes, take 1.7–2.3 × as long as at `avx2` (docs/performance.md);
-/// `ASYMBOT_SIMD=avx512` or [`crate::Mechanism::with_simd_level`] selects it.
+/// CPU has it: chosen when on this project's Xeon its eight register lanes made inverse
+/// dynamics faster (16–17 against 23 ns a sample at N = 1e3) but the derivative kernels, then
+/// on the portable lanes, took 1.7–2.3 × as long as at `avx2`; on the register lanes they are
+/// faster at `avx512` too (35 against 57 ns, lumped ∂τ, docs/performance.md), and the default
+/// has not been revisited since. `ASYMBOT_SIMD=avx512` or
+/// [`crate::Mechanism::with_simd_level`] selects it.
 pub fn best() -> Level {
     [Level::Avx2, Level::Sse2].into_iter().find(|l| l.available()).unwrap_or(Level::Sse2)
 }
