@@ -7,8 +7,8 @@
 //! |----------|-------|--------------------------------------------------|
 //! | `scalar` | 1     | one sample at a time through the checked f64 path |
 //! | `sse2`   | 4     | [`F4`](crate::lanes::F4) at the compile target's baseline (SSE2 on x86-64; the same portable lanes, e.g. NEON on aarch64, elsewhere) |
-//! | `avx2`   | 4     | four lanes in one AVX register, computed with AVX intrinsics (`lanes::F4Avx`; [`F4`](crate::lanes::F4) for the kernels not inlined into the chunk loop), FMA available to the compiler |
-//! | `avx512` | 8     | eight lanes in one AVX-512 register, computed with AVX-512F/DQ intrinsics (`lanes::F8Avx512`; [`F8`](crate::lanes::F8) for the kernels not inlined), AVX-512F, DQ, VL |
+//! | `avx2`   | 4     | four lanes in one AVX register, computed with AVX intrinsics (`lanes::F4Avx`), FMA available to the compiler |
+//! | `avx512` | 8     | eight lanes in one AVX-512 register, computed with AVX-512F/DQ intrinsics (`lanes::F8Avx512`), AVX-512F, DQ, VL |
 //!
 //! The default is [`best`]: `avx2` where the CPU has it (also on AVX-512 CPUs, see there),
 //! else `sse2`; the environment variable `ASYMBOT_SIMD` (`scalar`, `sse2`,
@@ -107,12 +107,13 @@ impl std::error::Error for UnknownLevel {}
 #[cfg(feature = "std")]
 impl std::error::Error for Unavailable {}
 
-/// The default level: `avx2` where the CPU has it, else `sse2`. Not `avx512` even where the
-/// CPU has it: chosen when on this project's Xeon its eight register lanes made inverse
-/// dynamics faster (16–17 against 23 ns a sample at N = 1e3) but the derivative kernels, then
-/// on the portable lanes, took 1.7–2.3 × as long as at `avx2`; on the register lanes they are
-/// faster at `avx512` too (35 against 57 ns, lumped ∂τ, docs/performance.md), and the default
-/// has not been revisited since. `ASYMBOT_SIMD=avx512` or
+/// The default level: `avx2` where the CPU has it, else `sse2`; not `avx512` even where the
+/// CPU has it. On this project's Xeon `avx512` made every batched call faster at N = 1e3
+/// (0.63–0.99 × the time from Python), but from N = 1e5 on the derivatives gained nothing
+/// there (their 216 B a sample leave the cache), so that their cost rose to 3.3–4.6 × one
+/// inverse dynamics against 2.5–3.1 × at `avx2`; and on older AVX-512 Xeons 512-bit code
+/// lowers the clock of everything running beside it, which this VM cannot show
+/// (docs/performance.md, "The default level"). `ASYMBOT_SIMD=avx512` or
 /// [`crate::Mechanism::with_simd_level`] selects it.
 pub fn best() -> Level {
     [Level::Avx2, Level::Sse2].into_iter().find(|l| l.available()).unwrap_or(Level::Sse2)
