@@ -93,12 +93,6 @@ fn tangent_slack(r2: f64, d2: f64) -> f64 {
     16.0 * f64::EPSILON * (r2 + 0.25 * d2)
 }
 
-/// Whether any of `refused` is true (every one evaluated: branch-free, so that lanes vectorise).
-#[inline(always)]
-fn any<const N: usize>(refused: [bool; N]) -> bool {
-    refused.into_iter().fold(false, |a, b| a | b)
-}
-
 impl Fk<f64> {
     /// The refusals of [`Fk::check`], in its order: the circles do not meet (nor touch, to
     /// round-off), and they (nearly) coincide. NaN is refused by the first.
@@ -205,9 +199,9 @@ fn check_values(
 /// refusals, every one evaluated), so that lanes side by side are tested at once.
 #[inline(always)]
 fn passes(p: &Params, level: Level, tol: f64, fk: Fk, [x2, det_jx, s]: [f64; 3], jq: [f64; 2]) -> bool {
-    let full = any(configuration_refusals(p, tol, x2, det_jx, s)) & (level >= Level::Full);
-    let task = any(arm_refusals(p, tol, jq)) & (level >= Level::Task);
-    !(any(fk.refusals(p)) | full | task)
+    let full = lanes::any(configuration_refusals(p, tol, x2, det_jx, s)) & (level >= Level::Full);
+    let task = lanes::any(arm_refusals(p, tol, jq)) & (level >= Level::Task);
+    !(lanes::any(fk.refusals(p)) | full | task)
 }
 
 /// The vector with `v` at index `j` and zeros elsewhere.

@@ -68,6 +68,12 @@ pub fn all<const L: usize>(mask: [bool; L]) -> bool {
     mask.into_iter().fold(true, |a, b| a & b)
 }
 
+/// Whether any flag of a mask is set (every flag tested: no branch per flag).
+#[inline(always)]
+pub fn any<const L: usize>(mask: [bool; L]) -> bool {
+    mask.into_iter().fold(false, |a, b| a | b)
+}
+
 #[inline(always)]
 fn sign0(v: f64) -> f64 {
     if v == 0.0 {
