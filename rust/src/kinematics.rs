@@ -545,21 +545,36 @@ impl<S: Lane> Configuration<S> {
     pub fn motion(&self, p: &Params, qd: &Vector3<S>, qdd: &Vector3<S>) -> Motion<S> {
         let [tc, tc2, td, td2] = self.elbow_derivatives(p);
         // C and D move in the plane x1 = 0: their first components are zero, not computed
-        let plane = |a: Vector3<S>, b: Vector3<S>, sa: S, sb: S| {
-            Vector3::new(S::zero(), a[1] * sa + b[1] * sb, a[2] * sa + b[2] * sb)
-        };
-        let in_plane = |a: Vector3<S>, sa: S| Vector3::new(S::zero(), a[1] * sa, a[2] * sa);
         let (cd, dd) = (in_plane(tc, qd[1]), in_plane(td, qd[2]));
         let cdd = plane(tc, tc2, qdd[1], qd[1] * qd[1]);
         let ddd = plane(td, td2, qdd[2], qd[2] * qd[2]);
         let xd = self.jx_solve(&self.jq.component_mul(qd));
         let (vc, vd) = (xd - cd, xd - dd);
-        let dot_plane = |a: &Vector3<S>, b: &Vector3<S>| a[1] * b[1] + a[2] * b[2];
         // d/dt of |E − C|² = a2²:  u·ẍ = u·C̈ − |ẋ − Ċ|²  (and likewise for w)
         let rhs = Vector3::new(qdd[0], dot_plane(&self.u, &cdd) - vc.dot(&vc), dot_plane(&self.w, &ddd) - vd.dot(&vd));
         let xdd = self.jx_solve(&rhs);
         Motion { xd, xdd, tc, td, cd, dd, cdd, ddd }
     }
+}
+
+/// a·sa + b·sb for vectors in the plane x1 = 0 (their first components not computed). The
+/// plane helpers of [`Configuration::motion`] are functions, not closures: a closure is not
+/// always inlined, and then not compiled for the batch's lanes (see `Kernel::eval`).
+#[inline(always)]
+fn plane<S: Lane>(a: Vector3<S>, b: Vector3<S>, sa: S, sb: S) -> Vector3<S> {
+    Vector3::new(S::zero(), a[1] * sa + b[1] * sb, a[2] * sa + b[2] * sb)
+}
+
+/// a·sa for a vector in the plane x1 = 0.
+#[inline(always)]
+fn in_plane<S: Lane>(a: Vector3<S>, sa: S) -> Vector3<S> {
+    Vector3::new(S::zero(), a[1] * sa, a[2] * sa)
+}
+
+/// a·b for a in the plane x1 = 0.
+#[inline(always)]
+fn dot_plane<S: Lane>(a: &Vector3<S>, b: &Vector3<S>) -> S {
+    a[1] * b[1] + a[2] * b[2]
 }
 
 /// Velocity- and acceleration-level quantities at one state.
