@@ -7,7 +7,7 @@
 //! (exact: [`Mechanism::joint_rates`] and [`Mechanism::joint_accelerations`] at ṡ = 1,
 //! s̈ = 0), and three inverse-dynamics evaluations the coefficients of
 //! τ = a s̈ + b ṡ² + c + fv∘q′ ṡ + τ_c. TOPP-RA (Pham & Pham 2018) then computes the
-//! controllable sets backwards and the profile forwards on x = ṡ², u = s̈ (see [`topp`]);
+//! controllable sets backwards and the profile forwards on x = ṡ², u = s̈ (module `topp`);
 //! every one-step problem is solved in closed form. Friction:
 //!
 //! - Coulomb (τ_c): exact for the sign law (fc∘sign(q′), since ṡ > 0 along the path), except
@@ -38,8 +38,8 @@ use crate::mechanism::{JointAccelerations, JointRates, Kernel, Mechanism};
 use crate::Limb;
 use topp::{u_max, Half, Interval};
 
-/// The actuators' limits: |τ_i| ≤ tau_max[i] (N, N·m, N·m), and optionally |q̇_i| ≤ qd_max[i]
-/// (m/s, rad/s, rad/s) and |q̈_i| ≤ qdd_max[i] (m/s², rad/s², rad/s²; +∞ for none).
+/// The actuators' limits: |τ_i| ≤ tau_max\[i\] (N, N·m, N·m), and optionally |q̇_i| ≤ qd_max\[i\]
+/// (m/s, rad/s, rad/s) and |q̈_i| ≤ qdd_max\[i\] (m/s², rad/s², rad/s²; +∞ for none).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Limits {
     tau_max: [f64; 3],
