@@ -258,6 +258,7 @@ mod avx {
     use num_traits::Zero;
 
     use super::{Lane, Lanes, F4, F8};
+    use crate::trig::{self, Quadrant};
 
     /// A lane type of `$l` f64 in one register of type `$v`, the same values and bits as the
     /// portable `$portable`, its arithmetic the intrinsics `$add` … `$xor`.
@@ -323,10 +324,17 @@ mod avx {
                 fn max0(self) -> Self {
                     self.via($portable::max0)
                 }
+                /// [`trig::reduced`] on the register, or the portable lanes' sin_cos (the same
+                /// bits, libm's in the lanes that need them) when some lane is beyond
+                /// [`trig::REDUCTION_LIMIT`] or not finite.
                 #[inline(always)]
                 fn sin_cos(self) -> (Self, Self) {
-                    let (s, c) = $portable(self.to_array()).sin_cos();
-                    (Self::from_array(s.0), Self::from_array(c.0))
+                    if self.beyond_reduction() {
+                        let (s, c) = $portable(self.to_array()).sin_cos();
+                        (Self::from_array(s.0), Self::from_array(c.0))
+                    } else {
+                        trig::reduced(self)
+                    }
                 }
                 #[inline(always)]
                 fn tanh(self) -> Self {
@@ -396,4 +404,147 @@ mod avx {
         F8Avx512, F8, 8, __m512d, _mm512_add_pd, _mm512_sub_pd, _mm512_mul_pd, _mm512_div_pd, _mm512_sqrt_pd,
         _mm512_xor_pd
     );
+
+    impl F4Avx {
+        /// Whether some lane is NaN, ±∞ or beyond [`trig::REDUCTION_LIMIT`] in magnitude: one
+        /// compare (not ≤, so NaN too) and its sign bits.
+        #[inline(always)]
+        fn beyond_reduction(self) -> bool {
+            // SAFETY: as for the arithmetic (register_lanes!)
+            unsafe {
+                let abs = _mm256_andnot_pd(Self::splat(-0.0).0, self.0);
+                _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_NLE_UQ>(abs, Self::splat(trig::REDUCTION_LIMIT).0)) != 0
+            }
+        }
+    }
+
+    impl Quadrant for F4Avx {
+        /// Bit 0 shifted to the sign bit selects the swap (blendv reads the sign) and flips
+        /// the cosine's sign, bit 1 there flips both signs.
+        #[inline(always)]
+        fn quadrant(shifted: Self, sin: Self, cos: Self) -> (Self, Self) {
+            // SAFETY: as for the arithmetic (register_lanes!); the casts only retype the bits
+            unsafe {
+                let n = _mm256_castpd_si256(shifted.0);
+                let swap = _mm256_castsi256_pd(_mm256_slli_epi64::<63>(n));
+                let sign_s = _mm256_and_pd(_mm256_castsi256_pd(_mm256_slli_epi64::<62>(n)), Self::splat(-0.0).0);
+                let sign_c = _mm256_xor_pd(sign_s, swap);
+                let s = _mm256_blendv_pd(sin.0, cos.0, swap);
+                let c = _mm256_blendv_pd(cos.0, sin.0, swap);
+                (F4Avx(_mm256_xor_pd(s, sign_s)), F4Avx(_mm256_xor_pd(c, sign_c)))
+            }
+        }
+    }
+
+    impl F8Avx512 {
+        /// [`F4Avx::beyond_reduction`] with a compare into a mask register.
+        #[inline(always)]
+        fn beyond_reduction(self) -> bool {
+            // SAFETY: as for the arithmetic (register_lanes!)
+            unsafe {
+                _mm512_cmp_pd_mask::<_CMP_NLE_UQ>(_mm512_abs_pd(self.0), Self::splat(trig::REDUCTION_LIMIT).0) != 0
+            }
+        }
+    }
+
+    impl Quadrant for F8Avx512 {
+        /// [`F4Avx`]'s quadrant with the swap as a mask register (the sign bits of bit 0
+        /// shifted there).
+        #[inline(always)]
+        fn quadrant(shifted: Self, sin: Self, cos: Self) -> (Self, Self) {
+            // SAFETY: as for the arithmetic (register_lanes!); the casts only retype the bits
+            unsafe {
+                let n = _mm512_castpd_si512(shifted.0);
+                let swap = _mm512_slli_epi64::<63>(n);
+                let sign_s = _mm512_and_si512(_mm512_slli_epi64::<62>(n), _mm512_set1_epi64(i64::MIN));
+                let sign_c = _mm512_xor_si512(sign_s, swap);
+                let odd = _mm512_movepi64_mask(swap);
+                let s = _mm512_mask_blend_pd(odd, sin.0, cos.0);
+                let c = _mm512_mask_blend_pd(odd, cos.0, sin.0);
+                (
+                    F8Avx512(_mm512_xor_pd(s, _mm512_castsi512_pd(sign_s))),
+                    F8Avx512(_mm512_xor_pd(c, _mm512_castsi512_pd(sign_c))),
+                )
+            }
+        }
+    }
+}
+
+/// The register lanes' sin_cos against [`trig::sin_cos`], bit for bit, at every level the CPU
+/// has (the register lanes are crate-private, hence here rather than in tests/trig.rs).
+#[cfg(all(test, any(target_arch = "x86", target_arch = "x86_64")))]
+mod tests {
+    use super::{F4Avx, F8Avx512, Lane, Lanes};
+    use crate::simd::Level;
+    use crate::trig;
+
+    /// Edge arguments (multiples of π/2 and their neighbours, ±0, subnormals, the reduction
+    /// limit and beyond, NaN, ±∞) and pseudo-random ones (uniform in ±10 and ±1e5, and any
+    /// bit pattern), in an order that puts in-range and fallback lanes in the same register.
+    fn arguments() -> Vec<f64> {
+        let half_pi = core::f64::consts::FRAC_PI_2;
+        let limit = trig::REDUCTION_LIMIT;
+        let mut qs = vec![0.0, -0.0, 5e-324, -5e-324, f64::MIN_POSITIVE, -f64::MIN_POSITIVE, 1e-300, 1e-8];
+        for k in [1.0, 2.0, 3.0, 4.0, 5.0, 1e3, 3.3e4, 63661.0, 63662.0] {
+            let q = k * half_pi;
+            qs.extend([q, -q, f64::from_bits(q.to_bits() + 1), f64::from_bits(q.to_bits() - 1), (k + 0.5) * half_pi]);
+        }
+        qs.extend([limit, -limit, f64::from_bits(limit.to_bits() - 1), f64::from_bits(limit.to_bits() + 1), -1e7]);
+        qs.extend([f64::MAX, f64::NAN, -f64::NAN, f64::INFINITY, f64::NEG_INFINITY]);
+        let mut x = 0x9E37_79B9_7F4A_7C15u64;
+        for i in 0..30_000 {
+            // xorshift64
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let unit = (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+            qs.push(match i % 3 {
+                0 => 20.0 * unit,
+                1 => 2.0 * limit * unit,
+                _ => f64::from_bits(x),
+            });
+        }
+        qs
+    }
+
+    /// Lane j's (sin, cos) bits of `sin_cos` over the arguments taken `L` at a time.
+    fn bits<const L: usize>(qs: &[f64], sin_cos: impl Fn([f64; L]) -> ([f64; L], [f64; L])) -> Vec<(u64, u64)> {
+        qs.chunks_exact(L)
+            .flat_map(|q| {
+                let (s, c) = sin_cos(q.try_into().unwrap());
+                (0..L).map(move |j| (s[j].to_bits(), c[j].to_bits()))
+            })
+            .collect()
+    }
+
+    #[target_feature(enable = "avx2,fma")]
+    fn avx2(qs: &[f64]) -> Vec<(u64, u64)> {
+        bits::<4>(qs, |q| {
+            let (s, c) = F4Avx::load(&q, 1, 0).sin_cos();
+            (s.to_array(), c.to_array())
+        })
+    }
+
+    #[target_feature(enable = "avx2,fma,avx512f,avx512dq,avx512vl")]
+    fn avx512(qs: &[f64]) -> Vec<(u64, u64)> {
+        bits::<8>(qs, |q| {
+            let (s, c) = F8Avx512::load(&q, 1, 0).sin_cos();
+            (s.to_array(), c.to_array())
+        })
+    }
+
+    #[test]
+    fn register_sin_cos_is_the_portable_one() {
+        let mut qs = arguments();
+        qs.truncate(qs.len() / 8 * 8);
+        let expected = bits::<1>(&qs, trig::sin_cos);
+        if Level::Avx2.available() {
+            // SAFETY: the CPU has AVX2 and FMA (just detected)
+            assert_eq!(unsafe { avx2(&qs) }, expected);
+        }
+        if Level::Avx512.available() {
+            // SAFETY: the CPU has AVX-512F, DQ and VL (just detected)
+            assert_eq!(unsafe { avx512(&qs) }, expected);
+        }
+    }
 }

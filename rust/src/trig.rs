@@ -1,7 +1,9 @@
 //! sin, cos and atan2 of `L` lanes at once, branch-free, so that the compiler vectorises them
 //! for whatever instruction set the caller is compiled for (SSE2, AVX2, AVX-512: see
 //! [`crate::simd`]); the same code with `L = 1` is the scalar path, so that every lane width
-//! gives the same bits.
+//! gives the same bits. The register lanes of the `avx2` and `avx512` levels run the same
+//! reduction (`reduced`, generic over `Quadrant`) on their registers: the same IEEE
+//! operations in the same order, the quadrant as their integer and bitwise intrinsics.
 //!
 //! Written here rather than taken from a crate: `sleef` needs nightly (portable SIMD),
 //! `wide` picks its instruction set at compile time and documents no error bound nor a
@@ -19,6 +21,8 @@
 //! Rust does not contract `a * b + c`, so the result is the same at every SIMD level.
 
 use num_traits::Float;
+
+use crate::lanes::Lane;
 
 /// Beyond this |q| (rad), and for non-finite q, sin and cos come from libm.
 pub const REDUCTION_LIMIT: f64 = 1e5;
@@ -48,37 +52,56 @@ const C6: f64 = f64::from_bits(0xBDA8_FAE9_BE88_38D4);
 
 /// s + e = a + b exactly (Knuth's two-sum, for any magnitudes).
 #[inline(always)]
-fn two_sum(a: f64, b: f64) -> (f64, f64) {
+fn two_sum<T: Quadrant>(a: T, b: T) -> (T, T) {
     let s = a + b;
     let bb = s - a;
     (s, (a - (s - bb)) + (b - bb))
 }
 
-/// (sin q, cos q) for |q| ≤ [`REDUCTION_LIMIT`]; garbage beyond (the caller replaces it).
+/// What [`reduced`] needs of a lane type beyond its arithmetic: the quadrant's swap and
+/// signs from the bits of the rounded multiple, as integer and bitwise operations (for
+/// `f64` here, for the register lanes with their intrinsics in [`crate::lanes`]).
+pub(crate) trait Quadrant: Lane {
+    /// (sin q, cos q) from (sin r, cos r) for the quadrant k mod 4 in the low bits of
+    /// `shifted`'s: (s, c), (c, −s), (−s, −c), (−c, s), i.e. swapped where bit 0 is set, the
+    /// first negated where bit 1 is and the second where bit 0 xor bit 1 is.
+    fn quadrant(shifted: Self, sin: Self, cos: Self) -> (Self, Self);
+}
+
+impl Quadrant for f64 {
+    #[inline(always)]
+    fn quadrant(shifted: f64, sin: f64, cos: f64) -> (f64, f64) {
+        let n = shifted.to_bits();
+        let swap = 0u64.wrapping_sub(n & 1);
+        let (sb, cb) = (sin.to_bits(), cos.to_bits());
+        let (s, c) = ((sb & !swap) | (cb & swap), (cb & !swap) | (sb & swap));
+        // bit 1 of n + 1 is bit 0 xor bit 1 of n
+        (f64::from_bits(s ^ ((n & 2) << 62)), f64::from_bits(c ^ ((n.wrapping_add(1) & 2) << 62)))
+    }
+}
+
+/// (sin q, cos q) for |q| ≤ [`REDUCTION_LIMIT`], lane-wise; garbage beyond (the caller
+/// replaces it). Generic so that the register lanes run this very code on their registers.
 #[inline(always)]
-fn reduced(q: f64) -> (f64, f64) {
-    let shifted = q * core::f64::consts::FRAC_2_PI + TOINT;
-    let n = shifted.to_bits();
-    let k = shifted - TOINT;
+pub(crate) fn reduced<T: Quadrant>(q: T) -> (T, T) {
+    let c = T::splat; // c(x): x in every lane
+    let shifted = q * c(core::f64::consts::FRAC_2_PI) + c(TOINT);
+    let k = shifted - c(TOINT);
     // r = hi + lo = q − k·π/2: q − k·P1 exact (Sterbenz), k·P2 and k·P3 exact products
-    let (s1, e1) = two_sum(q - k * P1, -(k * P2));
-    let (hi, e2) = two_sum(s1, -(k * P3));
-    let lo = (e1 + e2) - k * P3T;
+    let (s1, e1) = two_sum(q - k * c(P1), -(k * c(P2)));
+    let (hi, e2) = two_sum(s1, -(k * c(P3)));
+    let lo = (e1 + e2) - k * c(P3T);
     let z = hi * hi;
     let w = z * z;
     // sin(hi + lo) ≈ sin hi + lo·cos hi, and cos(hi + lo) ≈ cos hi − lo·sin hi (fdlibm)
-    let rs = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
+    let rs = c(S2) + z * (c(S3) + z * c(S4)) + z * w * (c(S5) + z * c(S6));
     let v = z * hi;
-    let sin = hi - ((z * (0.5 * lo - v * rs) - lo) - v * S1);
-    let rc = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
-    let hz = 0.5 * z;
-    let one_hz = 1.0 - hz;
-    let cos = one_hz + (((1.0 - one_hz) - hz) + (z * rc - hi * lo));
-    // quadrant k mod 4: (sin, cos) of q = (s, c), (c, −s), (−s, −c), (−c, s)
-    let swap = 0u64.wrapping_sub(n & 1);
-    let (sb, cb) = (sin.to_bits(), cos.to_bits());
-    let (s, c) = ((sb & !swap) | (cb & swap), (cb & !swap) | (sb & swap));
-    (f64::from_bits(s ^ ((n & 2) << 62)), f64::from_bits(c ^ ((n.wrapping_add(1) & 2) << 62)))
+    let sin = hi - ((z * (c(0.5) * lo - v * rs) - lo) - v * c(S1));
+    let rc = z * (c(C1) + z * (c(C2) + z * c(C3))) + w * w * (c(C4) + z * (c(C5) + z * c(C6)));
+    let hz = c(0.5) * z;
+    let one_hz = c(1.0) - hz;
+    let cos = one_hz + (((c(1.0) - one_hz) - hz) + (z * rc - hi * lo));
+    T::quadrant(shifted, sin, cos)
 }
 
 /// (sin q, cos q), lane-wise: the polynomial for |q| ≤ [`REDUCTION_LIMIT`], libm's values
