@@ -419,8 +419,8 @@ mod avx {
     }
 
     impl Quadrant for F4Avx {
-        /// Bit 0 shifted to the sign bit selects the swap (blendv reads the sign) and flips
-        /// the cosine's sign, bit 1 there flips both signs.
+        /// Bit 0 shifted to the sign bit selects the swap (blendv reads the sign bit) and
+        /// flips the cosine's sign; bit 1 shifted there flips both signs.
         #[inline(always)]
         fn quadrant(shifted: Self, sin: Self, cos: Self) -> (Self, Self) {
             // SAFETY: as for the arithmetic (register_lanes!); the casts only retype the bits
@@ -448,8 +448,8 @@ mod avx {
     }
 
     impl Quadrant for F8Avx512 {
-        /// [`F4Avx`]'s quadrant with the swap as a mask register (the sign bits of bit 0
-        /// shifted there).
+        /// [`F4Avx`]'s quadrant with the swap as a mask register (the sign bits once bit 0
+        /// is shifted to them).
         #[inline(always)]
         fn quadrant(shifted: Self, sin: Self, cos: Self) -> (Self, Self) {
             // SAFETY: as for the arithmetic (register_lanes!); the casts only retype the bits
@@ -498,10 +498,12 @@ mod tests {
             x ^= x >> 7;
             x ^= x << 17;
             let unit = (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+            // in range for the first 20 000 (most registers on the register path), then
+            // one in three of any bits (most of them beyond the limit)
             qs.push(match i % 3 {
                 0 => 20.0 * unit,
-                1 => 2.0 * limit * unit,
-                _ => f64::from_bits(x),
+                2 if i >= 20_000 => f64::from_bits(x),
+                _ => 2.0 * limit * unit,
             });
         }
         qs
