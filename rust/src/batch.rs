@@ -401,7 +401,7 @@ impl Mechanism {
         }
         if assembly == Assembly::Working {
             let flat = rows.as_flattened();
-            let q = Vector3::new(S::load(flat, 3, 0), S::load(flat, 3, 1), S::load(flat, 3, 2));
+            let q = Vector3::from(S::load3(flat));
             let (c, fk) = Configuration::<S>::compute(p, &q);
             let (r2, h2, d2) = (fk.r2.to_array(), fk.h2.to_array(), fk.d2.to_array());
             let fx = [c.x[0].to_array(), c.x[1].to_array(), c.x[2].to_array()];
@@ -433,18 +433,14 @@ impl Mechanism {
         I: Isa,
         Kn: Kernel<NI, W>,
     {
-        let mut finite = true;
-        for b in block {
-            for v in b {
-                finite &= v.is_finite();
-            }
+        let (mut loaded, mut args) = ([[S::zero(); 3]; NI], [Vector3::zeros(); NI]);
+        for ((l, a), b) in loaded.iter_mut().zip(&mut args).zip(block) {
+            *l = S::load3(b);
+            *a = Vector3::from(*l);
         }
-        if !finite {
+        // the inputs' finiteness on the loaded lanes, which hold every value of the block
+        if !S::all_finite(loaded.as_flattened().iter().copied()) {
             return false;
-        }
-        let mut args = [Vector3::zeros(); NI];
-        for (a, b) in args.iter_mut().zip(block) {
-            *a = Vector3::new(S::load(b, 3, 0), S::load(b, 3, 1), S::load(b, 3, 2));
         }
         let (c, fk) = Configuration::<S>::compute(self.params(), &args[0]);
         if !c.lanes_pass(self.params(), &fk, Kn::LEVEL, self.singular_tol()) {
@@ -454,15 +450,9 @@ impl Mechanism {
         if !S::all_finite(out) {
             return false;
         }
-        // lanes to rows
         let mut at = 0;
         for (o, &w) in outs.iter_mut().zip(Kn::WIDTHS) {
-            let rows = &mut o[w * r..w * (r + L)];
-            for (k, v) in out[at..at + w].iter().enumerate() {
-                for (j, x) in v.to_array().into_iter().enumerate() {
-                    rows[w * j + k] = x;
-                }
-            }
+            S::store(&out[at..at + w], &mut o[w * r..w * (r + L)]);
             at += w;
         }
         true

@@ -46,6 +46,18 @@ pub trait Lanes<const L: usize>: Lane {
     fn load(a: &[f64], stride: usize, offset: usize) -> Self;
     /// The values of the lanes.
     fn to_array(self) -> [f64; L];
+    /// The `L` rows of 3 of `a` (its first 3L values) as three lanes: lane j of value k is
+    /// `a[3 * j + k]`.
+    #[inline(always)]
+    fn load3(a: &[f64]) -> [Self; 3] {
+        [Self::load(a, 3, 0), Self::load(a, 3, 1), Self::load(a, 3, 2)]
+    }
+    /// `values` (w of them) into the `L` rows of w of `rows` (w·L values): `rows[w * j + k]` is
+    /// lane j of value k.
+    #[inline(always)]
+    fn store(values: &[Self], rows: &mut [f64]) {
+        columns(values, rows, values.len());
+    }
     /// Whether every lane of every one of `values` is finite, tested at once: v·0 is ±0 for
     /// a finite v and NaN for ±∞ and NaN, so that their sum is zero only if all are finite.
     #[inline(always)]
@@ -59,6 +71,17 @@ pub trait Lanes<const L: usize>: Lane {
             ok &= p == 0.0;
         }
         ok
+    }
+}
+
+/// `values` as consecutive columns of rows of width `w`, lane by lane: `rows[w * j + k]` is lane
+/// j of value k (the rows of [`Lanes::store`] from a column on).
+#[inline(always)]
+fn columns<S: Lanes<L>, const L: usize>(values: &[S], rows: &mut [f64], w: usize) {
+    for (k, v) in values.iter().enumerate() {
+        for (j, x) in v.to_array().into_iter().enumerate() {
+            rows[w * j + k] = x;
+        }
     }
 }
 
@@ -257,13 +280,14 @@ mod avx {
 
     use num_traits::Zero;
 
-    use super::{Lane, Lanes, F4, F8};
+    use super::{columns, Lane, Lanes, F4, F8};
 
     /// A lane type of `$l` f64 in one register of type `$v`, the same values and bits as the
-    /// portable `$portable`, its arithmetic the intrinsics `$add` … `$xor`.
+    /// portable `$portable`, its arithmetic the intrinsics `$add` … `$xor`, its transposing
+    /// load and store `$load3` and `$store`.
     macro_rules! register_lanes {
         ($(#[$doc:meta])* $name:ident, $portable:ident, $l:literal, $v:ty,
-            $add:ident, $sub:ident, $mul:ident, $div:ident, $sqrt:ident, $xor:ident) => {
+            $add:ident, $sub:ident, $mul:ident, $div:ident, $sqrt:ident, $xor:ident, $load3:ident, $store:ident) => {
             $(#[$doc])*
             #[derive(Clone, Copy, Debug)]
             pub struct $name($v);
@@ -352,6 +376,14 @@ mod avx {
                     // SAFETY: as in from_array
                     unsafe { core::mem::transmute::<$v, [f64; $l]>(self.0) }
                 }
+                #[inline(always)]
+                fn load3(a: &[f64]) -> [Self; 3] {
+                    $load3(a)
+                }
+                #[inline(always)]
+                fn store(values: &[Self], rows: &mut [f64]) {
+                    $store(values, rows)
+                }
             }
         };
         (@op $name:ident: $($tr:ident $f:ident $atr:ident $af:ident $intr:ident),*) => {$(
@@ -386,7 +418,7 @@ mod avx {
         /// detection (in code compiled without AVX its operations are calls: nothing on a
         /// kernel's path may stay out of line, see `Kernel::eval`). Hence crate-private.
         F4Avx, F4, 4, __m256d, _mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd, _mm256_div_pd, _mm256_sqrt_pd,
-        _mm256_xor_pd
+        _mm256_xor_pd, load3_avx, store_avx
     );
 
     register_lanes!(
@@ -394,6 +426,257 @@ mod avx {
         /// values and bits with AVX-512F/DQ intrinsics on one `__m512d`, under the same rule
         /// as [`F4Avx`] (a value only in the `avx512` chunk loop, behind run-time detection).
         F8Avx512, F8, 8, __m512d, _mm512_add_pd, _mm512_sub_pd, _mm512_mul_pd, _mm512_div_pd, _mm512_sqrt_pd,
-        _mm512_xor_pd
+        _mm512_xor_pd, load3_avx512, store_avx512
     );
+
+    /// [`Lanes::load3`] of [`F4Avx`]: three loads of two rows' halves, [x0 y0 x2 y2],
+    /// [z0 x1 z2 x3], [y1 z1 y3 z3], then a blend or shuffle per value.
+    #[inline(always)]
+    fn load3_avx(a: &[f64]) -> [F4Avx; 3] {
+        let a = a.first_chunk::<12>().expect("4 rows of 3");
+        let p = a.as_ptr();
+        // SAFETY: the pointers are within `a`'s 12 values; the intrinsics are AVX, and this
+        // returns values of F4Avx, which exist only where the CPU has AVX (see the type)
+        unsafe {
+            let xy = _mm256_loadu2_m128d(p.add(6), p);
+            let zx = _mm256_loadu2_m128d(p.add(8), p.add(2));
+            let yz = _mm256_loadu2_m128d(p.add(10), p.add(4));
+            [
+                F4Avx(_mm256_blend_pd::<0b1010>(xy, zx)),
+                F4Avx(_mm256_shuffle_pd::<0b0101>(xy, yz)),
+                F4Avx(_mm256_blend_pd::<0b1010>(zx, yz)),
+            ]
+        }
+    }
+
+    /// [`Lanes::store`] of [`F4Avx`]: three values (rows of 3) by the inverse of
+    /// [`load3_avx`]'s shuffles and three stores; wider rows by 4×4 transposes of four values at
+    /// a time, the columns left over lane by lane.
+    #[inline(always)]
+    fn store_avx(values: &[F4Avx], rows: &mut [f64]) {
+        let w = values.len();
+        let rows = &mut rows[..4 * w];
+        if let [x, y, z] = values {
+            let out = rows.first_chunk_mut::<12>().expect("4 rows of 3");
+            let p = out.as_mut_ptr();
+            // SAFETY: the pointers are within `out`'s 12 values; a value of F4Avx exists
+            // only where the CPU has AVX (see the type)
+            unsafe {
+                let xy = _mm256_shuffle_pd::<0b0000>(x.0, y.0); // [x0 y0 x2 y2]
+                let zx = _mm256_blend_pd::<0b1010>(z.0, x.0); // [z0 x1 z2 x3]
+                let yz = _mm256_shuffle_pd::<0b1111>(y.0, z.0); // [y1 z1 y3 z3]
+                _mm256_storeu_pd(p, _mm256_permute2f128_pd::<0x20>(xy, zx));
+                _mm256_storeu_pd(p.add(4), _mm256_permute2f128_pd::<0x30>(yz, xy));
+                _mm256_storeu_pd(p.add(8), _mm256_permute2f128_pd::<0x31>(zx, yz));
+            }
+            return;
+        }
+        let blocks = w / 4;
+        for b in 0..blocks {
+            let v = &values[4 * b..4 * b + 4];
+            transpose4(w, 4 * b, [v[0].0, v[1].0, v[2].0, v[3].0], rows);
+        }
+        columns(&values[4 * blocks..], &mut rows[4 * blocks..], w);
+    }
+
+    /// Four values of four lanes (`v`) as columns k..k + 4 of the 4 rows of width `w` of
+    /// `rows`: a 4×4 transpose (unpacks, then 128-bit permutes) and four stores.
+    #[inline(always)]
+    fn transpose4(w: usize, k: usize, v: [__m256d; 4], rows: &mut [f64]) {
+        // SAFETY: the caller holds AVX values (this runs where the CPU has AVX); each store is
+        // to four values of `rows` checked by the slicing
+        unsafe {
+            let (ab0, ab1) = (_mm256_unpacklo_pd(v[0], v[1]), _mm256_unpackhi_pd(v[0], v[1]));
+            let (cd0, cd1) = (_mm256_unpacklo_pd(v[2], v[3]), _mm256_unpackhi_pd(v[2], v[3]));
+            let t = [
+                _mm256_permute2f128_pd::<0x20>(ab0, cd0),
+                _mm256_permute2f128_pd::<0x20>(ab1, cd1),
+                _mm256_permute2f128_pd::<0x31>(ab0, cd0),
+                _mm256_permute2f128_pd::<0x31>(ab1, cd1),
+            ];
+            for (j, t) in t.into_iter().enumerate() {
+                _mm256_storeu_pd(rows[w * j + k..w * j + k + 4].as_mut_ptr(), t);
+            }
+        }
+    }
+
+    /// The indices of the two permutes (`_mm512_permutex2var_pd`) that move eight lanes of
+    /// three registers: lane i of the result is element `at(i)` of the 24 (register
+    /// `at(i) / 8`, lane `at(i) % 8`); the first permute takes registers 0 and 1, the
+    /// second its result and register 2.
+    const fn permutes(at: [usize; 8]) -> ([i64; 8], [i64; 8]) {
+        let (mut first, mut second) = ([0; 8], [0; 8]);
+        let mut i = 0;
+        while i < 8 {
+            first[i] = (at[i] % 16) as i64;
+            second[i] = if at[i] < 16 { i as i64 } else { (at[i] - 8) as i64 };
+            i += 1;
+        }
+        (first, second)
+    }
+
+    /// Where lane i of value k (x, y, z) of 8 rows of 3 is among the 24 values, `3i + k`.
+    const fn rows3(k: usize) -> [usize; 8] {
+        let mut at = [0; 8];
+        let mut i = 0;
+        while i < 8 {
+            at[i] = 3 * i + k;
+            i += 1;
+        }
+        at
+    }
+
+    /// Where value i of register r of 8 rows of 3 is among the lanes of x, y, z, `8k + j`
+    /// for lane j of value k.
+    const fn lanes3(r: usize) -> [usize; 8] {
+        let mut at = [0; 8];
+        let mut i = 0;
+        while i < 8 {
+            let e = 8 * r + i;
+            at[i] = 8 * (e % 3) + e / 3;
+            i += 1;
+        }
+        at
+    }
+
+    /// Lanes of `v` moved by two permutes (see [`permutes`]).
+    #[inline(always)]
+    fn permute3(v: [__m512d; 3], (first, second): ([i64; 8], [i64; 8])) -> __m512d {
+        // SAFETY: the caller holds AVX-512 values (this runs where the CPU has AVX-512F); the
+        // indices are [i64; 8] reinterpreted as the register of eight i64 they are
+        unsafe {
+            let (first, second) =
+                (core::mem::transmute::<[i64; 8], __m512i>(first), core::mem::transmute::<[i64; 8], __m512i>(second));
+            _mm512_permutex2var_pd(_mm512_permutex2var_pd(v[0], first, v[1]), second, v[2])
+        }
+    }
+
+    /// [`Lanes::load3`] of [`F8Avx512`]: three loads of eight values, two permutes per value.
+    #[inline(always)]
+    fn load3_avx512(a: &[f64]) -> [F8Avx512; 3] {
+        let a = a.first_chunk::<24>().expect("8 rows of 3");
+        let p = a.as_ptr();
+        // SAFETY: the pointers are within `a`'s 24 values; the intrinsics are AVX-512F, and
+        // this returns values of F8Avx512, which exist only where the CPU has it (see the type)
+        let m = unsafe { [_mm512_loadu_pd(p), _mm512_loadu_pd(p.add(8)), _mm512_loadu_pd(p.add(16))] };
+        [
+            F8Avx512(permute3(m, const { permutes(rows3(0)) })),
+            F8Avx512(permute3(m, const { permutes(rows3(1)) })),
+            F8Avx512(permute3(m, const { permutes(rows3(2)) })),
+        ]
+    }
+
+    /// [`Lanes::store`] of [`F8Avx512`]: three values (rows of 3) by two permutes per register
+    /// of rows and three stores; wider rows as the two halves' 4×4 transposes (as
+    /// [`store_avx`]), the columns left over lane by lane.
+    #[inline(always)]
+    fn store_avx512(values: &[F8Avx512], rows: &mut [f64]) {
+        let w = values.len();
+        let rows = &mut rows[..8 * w];
+        if let [x, y, z] = values {
+            let out = rows.first_chunk_mut::<24>().expect("8 rows of 3");
+            let p = out.as_mut_ptr();
+            let v = [x.0, y.0, z.0];
+            let idx = const { [permutes(lanes3(0)), permutes(lanes3(1)), permutes(lanes3(2))] };
+            for (r, idx) in idx.into_iter().enumerate() {
+                // SAFETY: the pointer is within `out`'s 24 values; a value of F8Avx512 exists
+                // only where the CPU has AVX-512F (see the type)
+                unsafe { _mm512_storeu_pd(p.add(8 * r), permute3(v, idx)) };
+            }
+            return;
+        }
+        let blocks = w / 4;
+        let (low, high) = rows.split_at_mut(4 * w);
+        for b in 0..blocks {
+            let v = [values[4 * b].0, values[4 * b + 1].0, values[4 * b + 2].0, values[4 * b + 3].0];
+            // SAFETY: a value of F8Avx512 exists only where the CPU has AVX-512F (see the type),
+            // and AVX with it
+            let (lo, hi) = unsafe {
+                (
+                    [
+                        _mm512_castpd512_pd256(v[0]),
+                        _mm512_castpd512_pd256(v[1]),
+                        _mm512_castpd512_pd256(v[2]),
+                        _mm512_castpd512_pd256(v[3]),
+                    ],
+                    [
+                        _mm512_extractf64x4_pd::<1>(v[0]),
+                        _mm512_extractf64x4_pd::<1>(v[1]),
+                        _mm512_extractf64x4_pd::<1>(v[2]),
+                        _mm512_extractf64x4_pd::<1>(v[3]),
+                    ],
+                )
+            };
+            transpose4(w, 4 * b, lo, low);
+            transpose4(w, 4 * b, hi, high);
+        }
+        columns(&values[4 * blocks..], &mut rows[4 * blocks..], w);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use core::marker::PhantomData;
+
+    use super::*;
+    use crate::simd::{Baseline, Isa, Job, Level};
+
+    /// [`check`] of the lanes `S`, as a job that an instruction set's chunk loop runs.
+    struct Check<S, const L: usize>(PhantomData<S>);
+    impl<S: Lanes<L>, const L: usize> Job for Check<S, L> {
+        type Output = ();
+        #[inline(always)]
+        fn run(self) {
+            check::<S, L>()
+        }
+    }
+
+    /// `load3` and `store` of `S` equal the lane-by-lane `load` and the element formula, bit
+    /// for bit (NaN, −0 and ∞ among the values), for every row width up to 12 and 48, every
+    /// row of the group written and nothing around it.
+    #[inline(always)]
+    fn check<S: Lanes<L>, const L: usize>() {
+        let value = |i: usize| match i % 7 {
+            3 => f64::NAN,
+            5 => -0.0,
+            6 => f64::NEG_INFINITY,
+            _ => i as f64 + 0.25,
+        };
+        let a: Vec<f64> = (0..3 * L).map(value).collect();
+        let loaded = S::load3(&a);
+        for (k, v) in loaded.into_iter().enumerate() {
+            let lanewise = S::load(&a, 3, k).to_array();
+            for (j, x) in v.to_array().into_iter().enumerate() {
+                assert_eq!(x.to_bits(), a[3 * j + k].to_bits(), "load3, lane {j} of {k}");
+                assert_eq!(x.to_bits(), lanewise[j].to_bits(), "load3 against load, lane {j} of {k}");
+            }
+        }
+        for w in (1..=12).chain([48]) {
+            let rows: Vec<f64> = (0..w * L).map(|i| value(i + 1)).collect();
+            let values: Vec<S> = (0..w).map(|k| S::load(&rows, w, k)).collect();
+            let mut out = vec![7.0; w * L + 4];
+            S::store(&values, &mut out[2..2 + w * L]);
+            assert!(out[..2].iter().chain(&out[2 + w * L..]).all(|&v| v == 7.0), "store outside, width {w}");
+            for (i, (x, y)) in out[2..2 + w * L].iter().zip(&rows).enumerate() {
+                assert_eq!(x.to_bits(), y.to_bits(), "store, width {w}, row {}, column {}", i / w, i % w);
+            }
+        }
+    }
+
+    #[test]
+    fn transposing_loads_and_stores_equal_the_lane_by_lane_ones() {
+        Baseline::run(Check::<f64, 1>(PhantomData));
+        Baseline::run(Check::<F4, 4>(PhantomData));
+        Baseline::run(Check::<F8, 8>(PhantomData));
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        {
+            use crate::simd::{Avx2, Avx512};
+            if Level::Avx2.available() {
+                Avx2::run(Check::<F4Avx, 4>(PhantomData));
+            }
+            if Level::Avx512.available() {
+                Avx512::run(Check::<F8Avx512, 8>(PhantomData));
+            }
+        }
+    }
 }
