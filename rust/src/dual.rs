@@ -172,6 +172,24 @@ impl<S: Lane, const N: usize> Lane for Dual<S, N> {
     fn if_positive(self, a: Self, b: Self) -> Self {
         a.zip(b, self.v.if_positive(a.v, b.v), |x, y| self.v.if_positive(x, y))
     }
+    // the compares read the values
+    type Mask = S::Mask;
+    #[inline(always)]
+    fn gt_mask(self, o: Self) -> S::Mask {
+        self.v.gt_mask(o.v)
+    }
+    #[inline(always)]
+    fn ge_mask(self, o: Self) -> S::Mask {
+        self.v.ge_mask(o.v)
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        self.chain(self.v.abs(), self.v.sign())
+    }
+    #[inline(always)]
+    fn any_lane(m: S::Mask) -> bool {
+        S::any_lane(m)
+    }
 }
 
 #[cfg(test)]

@@ -8,7 +8,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::error::{Error, Limb, Singularity};
-use crate::lanes::{self, Lane, Lanes};
+use crate::lanes::{self, Lane};
 use crate::params::Params;
 use crate::trig;
 
@@ -89,19 +89,22 @@ fn fk_raw<S: Lane>(p: &Params, q1: S, (s2, c2): (S, S), (s3, c3): (S, S)) -> (Ve
 /// mechanism, not a point outside the workspace (with Table 1, q = (0, 1e-9, 1e-9) gives
 /// h² ≈ −1.4e-17 m² through round-off alone).
 #[inline(always)]
-fn tangent_slack(r2: f64, d2: f64) -> f64 {
-    16.0 * f64::EPSILON * (r2 + 0.25 * d2)
+fn tangent_slack<S: Lane>(r2: S, d2: S) -> S {
+    S::splat(16.0 * f64::EPSILON) * (r2 + S::splat(0.25) * d2)
+}
+
+impl<S: Lane> Fk<S> {
+    /// The refusals of [`Fk::check`], in its order, lane-wise: the circles do not meet (nor
+    /// touch, to round-off), and they (nearly) coincide. NaN is refused by the first.
+    #[inline(always)]
+    fn refusals(&self, p: &Params) -> [S::Mask; 2] {
+        let Fk { r2, h2, d2 } = *self;
+        let coincident = S::splat((COINCIDENT_TOL * p.a2()) * (COINCIDENT_TOL * p.a2())).ge_mask(d2);
+        [!(r2.gt_mask(S::zero()) & h2.ge_mask(-tangent_slack(r2, d2))), coincident]
+    }
 }
 
 impl Fk<f64> {
-    /// The refusals of [`Fk::check`], in its order: the circles do not meet (nor touch, to
-    /// round-off), and they (nearly) coincide. NaN is refused by the first.
-    #[inline(always)]
-    fn refusals(&self, p: &Params) -> [bool; 2] {
-        let Fk { r2, h2, d2 } = *self;
-        [!((r2 > 0.0) & (h2 >= -tangent_slack(r2, d2))), d2 <= (COINCIDENT_TOL * p.a2()) * (COINCIDENT_TOL * p.a2())]
-    }
-
     /// The forward kinematics' own checks: the two circles meet (or touch, to round-off),
     /// and are not (nearly) coincident.
     #[inline(always)]
@@ -134,12 +137,18 @@ pub enum Level {
     Task,
 }
 
-/// The refusals of [`check_configuration`], in its order: the parallelogram does not reach
-/// x2 (|x2| ≥ a5), |det Jx|/a2² is below `tol` (or exactly zero), and sin θ_H = s/a5 is.
+/// The refusals of [`check_configuration`], in its order, lane-wise: the parallelogram does
+/// not reach x2 (|x2| ≥ a5), |det Jx|/a2² is below `tol` (or exactly zero, |det Jx| > 0
+/// failing), and sin θ_H = s/a5 is.
 #[inline(always)]
-fn configuration_refusals(p: &Params, tol: f64, x2: f64, det_jx: f64, s: f64) -> [bool; 3] {
-    let (a22, a5) = (p.a2() * p.a2(), p.a5());
-    [x2.abs() >= a5, !((det_jx.abs() >= tol * a22) & (det_jx != 0.0)), !((s >= tol * a5) & (s > 0.0))]
+fn configuration_refusals<S: Lane>(p: &Params, tol: f64, x2: S, det_jx: S, s: S) -> [S::Mask; 3] {
+    let (a22, a5, zero) = (p.a2() * p.a2(), p.a5(), S::zero());
+    let det = det_jx.abs();
+    [
+        x2.abs().ge_mask(S::splat(a5)),
+        !(det.ge_mask(S::splat(tol * a22)) & det.gt_mask(zero)),
+        !(s.ge_mask(S::splat(tol * a5)) & s.gt_mask(zero)),
+    ]
 }
 
 /// The further checks the dynamics needs: the parallelogram reaches x2 (|x2| < a5), and
@@ -160,12 +169,13 @@ pub(crate) fn check_configuration(p: &Params, tol: f64, x2: f64, det_jx: f64, s:
     Ok(())
 }
 
-/// The refusals of the arms' checks at [`Level::Task`]: |J_q22|/(a1 a2) and |J_q33|/(a1 a2)
-/// below `tol` (or exactly zero), the left and the right limb.
+/// The refusals of the arms' checks at [`Level::Task`], lane-wise: |J_q22|/(a1 a2) and
+/// |J_q33|/(a1 a2) below `tol` (or exactly zero), the left and the right limb.
 #[inline(always)]
-fn arm_refusals(p: &Params, tol: f64, jq: [f64; 2]) -> [bool; 2] {
-    let singular = |j: f64| !((j.abs() >= tol * (p.a1() * p.a2())) & (j != 0.0));
-    [singular(jq[0]), singular(jq[1])]
+fn arm_refusals<S: Lane>(p: &Params, tol: f64, jq: [S; 2]) -> [S::Mask; 2] {
+    let (min, zero) = (S::splat(tol * (p.a1() * p.a2())), S::zero());
+    let (j2, j3) = (jq[0].abs(), jq[1].abs());
+    [!(j2.ge_mask(min) & j2.gt_mask(zero)), !(j3.ge_mask(min) & j3.gt_mask(zero))]
 }
 
 /// The checks of `level` on the values they read: the forward kinematics' (`fk`), from
@@ -193,15 +203,6 @@ fn check_values(
         }
     }
     Ok(())
-}
-
-/// Whether the values of [`check_values`] pass its checks, computed branch-free (the same
-/// refusals, every one evaluated), so that lanes side by side are tested at once.
-#[inline(always)]
-fn passes(p: &Params, level: Level, tol: f64, fk: Fk, [x2, det_jx, s]: [f64; 3], jq: [f64; 2]) -> bool {
-    let full = lanes::any(configuration_refusals(p, tol, x2, det_jx, s)) & (level >= Level::Full);
-    let task = lanes::any(arm_refusals(p, tol, jq)) & (level >= Level::Task);
-    !(lanes::any(fk.refusals(p)) | full | task)
 }
 
 /// The vector with `v` at index `j` and zeros elsewhere.
@@ -448,23 +449,19 @@ impl<S: Lane> Configuration<S> {
         (Self::from_trig(p, q, &x, sc2, sc3), fk)
     }
 
-    /// Whether every one of the `L` configurations side by side passes the checks of
-    /// `level` (those of [`Configuration::check`], lane-wise into one mask tested once).
+    /// Whether every one of the configurations side by side passes the checks of `level`
+    /// (the refusals of [`Configuration::check`], every one evaluated lane-wise and or-ed
+    /// into one mask tested once).
     #[inline(always)]
-    pub(crate) fn lanes_pass<const L: usize>(&self, p: &Params, fk: &Fk<S>, level: Level, tol: f64) -> bool
-    where
-        S: Lanes<L>,
-    {
-        let (r2, h2, d2) = (fk.r2.to_array(), fk.h2.to_array(), fk.d2.to_array());
-        let (x2, det, s) = (self.x[1].to_array(), self.det_jx.to_array(), self.s.to_array());
-        let (j2, j3) = (self.jq[1].to_array(), self.jq[2].to_array());
-        // a plain loop, not array::from_fn (whose closure is not always inlined)
-        let mut pass = [false; L];
-        for (j, ok) in pass.iter_mut().enumerate() {
-            let fk = Fk { r2: r2[j], h2: h2[j], d2: d2[j] };
-            *ok = passes(p, level, tol, fk, [x2[j], det[j], s[j]], [j2[j], j3[j]]);
+    pub(crate) fn lanes_pass(&self, p: &Params, fk: &Fk<S>, level: Level, tol: f64) -> bool {
+        let mut refused = lanes::any(fk.refusals(p));
+        if level >= Level::Full {
+            refused = refused | lanes::any(configuration_refusals(p, tol, self.x[1], self.det_jx, self.s));
         }
-        lanes::all(pass)
+        if level >= Level::Task {
+            refused = refused | lanes::any(arm_refusals(p, tol, [self.jq[1], self.jq[2]]));
+        }
+        !S::any_lane(refused)
     }
 
     /// The normalized singularity margins, the one definition used everywhere:

@@ -12,7 +12,7 @@
 //! held in one AVX register and computed with AVX intrinsics (`F4Avx`), the same bits as
 //! [`F4`].
 
-use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
+use core::ops::{Add, AddAssign, BitAnd, BitOr, Div, DivAssign, Mul, MulAssign, Neg, Not, Sub, SubAssign};
 
 use nalgebra::{ClosedAddAssign, ClosedDivAssign, ClosedMulAssign, ClosedSubAssign, Scalar};
 use num_traits::{Float, Zero};
@@ -38,6 +38,17 @@ pub trait Lane:
     /// Lane-wise select: `a` in the lanes where self > 0, `b` elsewhere (NaN included); what
     /// the non-smooth operations of [`crate::dual::Dual`] need.
     fn if_positive(self, a: Self, b: Self) -> Self;
+    /// A truth value per lane, what the lane-wise compares give (`bool` for `f64`): the
+    /// checks of a group test all its lanes at once.
+    type Mask: Copy + BitAnd<Output = Self::Mask> + BitOr<Output = Self::Mask> + Not<Output = Self::Mask>;
+    /// self > o, lane-wise (false where either is NaN).
+    fn gt_mask(self, o: Self) -> Self::Mask;
+    /// self ≥ o, lane-wise (false where either is NaN).
+    fn ge_mask(self, o: Self) -> Self::Mask;
+    /// |self|, lane-wise.
+    fn abs(self) -> Self;
+    /// Whether any lane of `m` is set.
+    fn any_lane(m: Self::Mask) -> bool;
 }
 
 /// A [`Lane`] of `L` samples that the batched calls load from and store to row-major slices.
@@ -62,16 +73,55 @@ pub trait Lanes<const L: usize>: Lane {
     }
 }
 
-/// Whether every lane of a mask is set (every lane tested: no branch per lane).
+/// The flags (`bool`s, or a lane type's [`Lane::Mask`]s) or-ed together: set where any is
+/// (every flag evaluated, no branch per flag).
 #[inline(always)]
-pub fn all<const L: usize>(mask: [bool; L]) -> bool {
-    mask.into_iter().fold(true, |a, b| a & b)
+pub fn any<M: BitOr<Output = M>, const N: usize>(flags: [M; N]) -> M {
+    let mut flags = flags.into_iter();
+    let first = flags.next().expect("at least one flag");
+    flags.fold(first, |a, b| a | b)
 }
 
-/// Whether any flag of a mask is set (every flag tested: no branch per flag).
-#[inline(always)]
-pub fn any<const L: usize>(mask: [bool; L]) -> bool {
-    mask.into_iter().fold(false, |a, b| a | b)
+/// A truth value per lane of the portable lanes ([`F4`], [`F8`]): all ones or all zeros a
+/// lane, as SIMD compares give (with `bool` lanes the compiler packed and unpacked them).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Mask<const L: usize>(pub [u64; L]);
+
+impl<const L: usize> Mask<L> {
+    /// The mask of `f` of each lane.
+    #[inline(always)]
+    fn from_fn(f: impl Fn(usize) -> bool) -> Self {
+        Mask(core::array::from_fn(|j| 0u64.wrapping_sub(u64::from(f(j)))))
+    }
+    /// Whether any lane is set.
+    #[inline(always)]
+    fn any(self) -> bool {
+        self.0.into_iter().fold(0, |a, b| a | b) != 0
+    }
+}
+
+impl<const L: usize> BitAnd for Mask<L> {
+    type Output = Self;
+    #[inline(always)]
+    fn bitand(self, o: Self) -> Self {
+        Mask(core::array::from_fn(|j| self.0[j] & o.0[j]))
+    }
+}
+
+impl<const L: usize> BitOr for Mask<L> {
+    type Output = Self;
+    #[inline(always)]
+    fn bitor(self, o: Self) -> Self {
+        Mask(core::array::from_fn(|j| self.0[j] | o.0[j]))
+    }
+}
+
+impl<const L: usize> Not for Mask<L> {
+    type Output = Self;
+    #[inline(always)]
+    fn not(self) -> Self {
+        Mask(self.0.map(|a| !a))
+    }
 }
 
 #[inline(always)]
@@ -116,6 +166,23 @@ impl Lane for f64 {
         } else {
             b
         }
+    }
+    type Mask = bool;
+    #[inline(always)]
+    fn gt_mask(self, o: Self) -> bool {
+        self > o
+    }
+    #[inline(always)]
+    fn ge_mask(self, o: Self) -> bool {
+        self >= o
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        Float::abs(self)
+    }
+    #[inline(always)]
+    fn any_lane(m: bool) -> bool {
+        m
     }
 }
 
@@ -202,6 +269,23 @@ macro_rules! lane_type {
                 }
                 $name(out)
             }
+            type Mask = Mask<$l>;
+            #[inline(always)]
+            fn gt_mask(self, o: Self) -> Mask<$l> {
+                Mask::from_fn(|j| self.0[j] > o.0[j])
+            }
+            #[inline(always)]
+            fn ge_mask(self, o: Self) -> Mask<$l> {
+                Mask::from_fn(|j| self.0[j] >= o.0[j])
+            }
+            #[inline(always)]
+            fn abs(self) -> Self {
+                self.map(Float::abs)
+            }
+            #[inline(always)]
+            fn any_lane(m: Mask<$l>) -> bool {
+                m.any()
+            }
         }
 
         impl Lanes<$l> for $name {
@@ -253,7 +337,7 @@ mod avx {
     use core::arch::x86::*;
     #[cfg(target_arch = "x86_64")]
     use core::arch::x86_64::*;
-    use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
+    use core::ops::{Add, AddAssign, BitAnd, BitOr, Div, DivAssign, Mul, MulAssign, Neg, Not, Sub, SubAssign};
 
     use num_traits::Zero;
 
@@ -263,7 +347,7 @@ mod avx {
     /// portable `$portable`, its arithmetic the intrinsics `$add` … `$xor`.
     macro_rules! register_lanes {
         ($(#[$doc:meta])* $name:ident, $portable:ident, $l:literal, $v:ty,
-            $add:ident, $sub:ident, $mul:ident, $div:ident, $sqrt:ident, $xor:ident) => {
+            $add:ident, $sub:ident, $mul:ident, $div:ident, $sqrt:ident, $xor:ident, $mask:ident, $cmp:ident) => {
             $(#[$doc])*
             #[derive(Clone, Copy, Debug)]
             pub struct $name($v);
@@ -340,6 +424,25 @@ mod avx {
                 fn if_positive(self, a: Self, b: Self) -> Self {
                     self.via(|s| s.if_positive($portable(a.to_array()), $portable(b.to_array())))
                 }
+                type Mask = $mask;
+                #[inline(always)]
+                fn gt_mask(self, o: Self) -> $mask {
+                    // SAFETY: as for the arithmetic (register_lanes!)
+                    $mask(unsafe { $cmp::<_CMP_GT_OQ>(self.0, o.0) })
+                }
+                #[inline(always)]
+                fn ge_mask(self, o: Self) -> $mask {
+                    // SAFETY: as for the arithmetic (register_lanes!)
+                    $mask(unsafe { $cmp::<_CMP_GE_OQ>(self.0, o.0) })
+                }
+                #[inline(always)]
+                fn abs(self) -> Self {
+                    self.via($portable::abs)
+                }
+                #[inline(always)]
+                fn any_lane(m: $mask) -> bool {
+                    m.any()
+                }
             }
 
             impl Lanes<$l> for $name {
@@ -386,7 +489,7 @@ mod avx {
         /// detection (in code compiled without AVX its operations are calls: nothing on a
         /// kernel's path may stay out of line, see `Kernel::eval`). Hence crate-private.
         F4Avx, F4, 4, __m256d, _mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd, _mm256_div_pd, _mm256_sqrt_pd,
-        _mm256_xor_pd
+        _mm256_xor_pd, MaskAvx, _mm256_cmp_pd
     );
 
     register_lanes!(
@@ -394,6 +497,81 @@ mod avx {
         /// values and bits with AVX-512F/DQ intrinsics on one `__m512d`, under the same rule
         /// as [`F4Avx`] (a value only in the `avx512` chunk loop, behind run-time detection).
         F8Avx512, F8, 8, __m512d, _mm512_add_pd, _mm512_sub_pd, _mm512_mul_pd, _mm512_div_pd, _mm512_sqrt_pd,
-        _mm512_xor_pd
+        _mm512_xor_pd, MaskAvx512, _mm512_cmp_pd_mask
     );
+
+    /// A truth value per lane of [`F4Avx`]: each lane all ones or all zeros, as `_mm256_cmp_pd`
+    /// gives (a value only where [`F4Avx`] may exist).
+    #[derive(Clone, Copy, Debug)]
+    pub struct MaskAvx(__m256d);
+
+    impl MaskAvx {
+        #[inline(always)]
+        fn any(self) -> bool {
+            // SAFETY: as for F4Avx's arithmetic
+            unsafe { _mm256_movemask_pd(self.0) != 0 }
+        }
+    }
+
+    impl BitAnd for MaskAvx {
+        type Output = Self;
+        #[inline(always)]
+        fn bitand(self, o: Self) -> Self {
+            // SAFETY: as for F4Avx's arithmetic
+            MaskAvx(unsafe { _mm256_and_pd(self.0, o.0) })
+        }
+    }
+
+    impl BitOr for MaskAvx {
+        type Output = Self;
+        #[inline(always)]
+        fn bitor(self, o: Self) -> Self {
+            // SAFETY: as for F4Avx's arithmetic
+            MaskAvx(unsafe { _mm256_or_pd(self.0, o.0) })
+        }
+    }
+
+    impl Not for MaskAvx {
+        type Output = Self;
+        #[inline(always)]
+        fn not(self) -> Self {
+            // SAFETY: as for F4Avx's arithmetic
+            MaskAvx(unsafe { _mm256_xor_pd(self.0, _mm256_castsi256_pd(_mm256_set1_epi64x(-1))) })
+        }
+    }
+
+    /// A truth value per lane of [`F8Avx512`]: one bit a lane, as `_mm512_cmp_pd_mask` gives.
+    #[derive(Clone, Copy, Debug)]
+    pub struct MaskAvx512(__mmask8);
+
+    impl MaskAvx512 {
+        #[inline(always)]
+        fn any(self) -> bool {
+            self.0 != 0
+        }
+    }
+
+    impl BitAnd for MaskAvx512 {
+        type Output = Self;
+        #[inline(always)]
+        fn bitand(self, o: Self) -> Self {
+            MaskAvx512(self.0 & o.0)
+        }
+    }
+
+    impl BitOr for MaskAvx512 {
+        type Output = Self;
+        #[inline(always)]
+        fn bitor(self, o: Self) -> Self {
+            MaskAvx512(self.0 | o.0)
+        }
+    }
+
+    impl Not for MaskAvx512 {
+        type Output = Self;
+        #[inline(always)]
+        fn not(self) -> Self {
+            MaskAvx512(!self.0)
+        }
+    }
 }
