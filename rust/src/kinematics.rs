@@ -24,12 +24,12 @@ pub const COINCIDENT_TOL: f64 = 1e-9;
 pub fn constraint_residuals(p: &Params, q: &Vector3<f64>, x: &Vector3<f64>) -> Vector3<f64> {
     let (s2, c2) = Lane::sin_cos(q[1]);
     let (s3, c3) = Lane::sin_cos(q[2]);
-    let (a1, a2, dl) = (p.a1(), p.a2(), p.L() - p.l());
+    let (a1, a22, dl) = (p.a1(), p.a2_sq(), p.dl());
     let sq = |v: f64| v * v;
     Vector3::new(
         x[0] - q[0],
-        sq(x[0]) + sq(x[1] + dl + a1 * c2) + sq(x[2] - a1 * s2) - a2 * a2,
-        sq(x[0]) + sq(x[1] - dl - a1 * c3) + sq(x[2] - a1 * s3) - a2 * a2,
+        sq(x[0]) + sq(x[1] + dl + a1 * c2) + sq(x[2] - a1 * s2) - a22,
+        sq(x[0]) + sq(x[1] - dl - a1 * c3) + sq(x[2] - a1 * s3) - a22,
     )
 }
 
@@ -72,8 +72,8 @@ pub struct Fk<S: Lane = f64> {
 /// root only while d points along +x2 (docs/conventions.md).
 #[inline(always)]
 fn fk_raw<S: Lane>(p: &Params, q1: S, (s2, c2): (S, S), (s3, c3): (S, S)) -> (Vector3<S>, Fk<S>) {
-    let (a1, dl, half) = (S::splat(p.a1()), S::splat(p.L() - p.l()), S::splat(0.5));
-    let r2 = S::splat(p.a2() * p.a2()) - q1 * q1;
+    let (a1, dl, half) = (S::splat(p.a1()), S::splat(p.dl()), S::splat(0.5));
+    let r2 = S::splat(p.a2_sq()) - q1 * q1;
     // centres of the two circles in the (x2, x3) plane
     let (y2, z2) = (-dl - a1 * c2, a1 * s2);
     let (y3, z3) = (dl + a1 * c3, a1 * s3);
@@ -142,7 +142,7 @@ pub enum Level {
 /// failing), and sin θ_H = s/a5 is.
 #[inline(always)]
 fn configuration_refusals<S: Lane>(p: &Params, tol: f64, x2: S, det_jx: S, s: S) -> [S::Mask; 3] {
-    let (a22, a5, zero) = (p.a2() * p.a2(), p.a5(), S::zero());
+    let (a22, a5, zero) = (p.a2_sq(), p.a5(), S::zero());
     let det = det_jx.abs();
     [
         x2.abs().ge_mask(S::splat(a5)),
@@ -155,7 +155,7 @@ fn configuration_refusals<S: Lane>(p: &Params, tol: f64, x2: S, det_jx: S, s: S)
 /// neither |det Jx|/a2² nor sin θ_H = s/a5 is below `tol` (nor exactly zero).
 #[inline(always)]
 pub(crate) fn check_configuration(p: &Params, tol: f64, x2: f64, det_jx: f64, s: f64) -> Result<(), Error> {
-    let (a22, a5) = (p.a2() * p.a2(), p.a5());
+    let (a22, a5) = (p.a2_sq(), p.a5());
     let [reach, det, flat] = configuration_refusals(p, tol, x2, det_jx, s);
     if reach {
         return Err(Error::OutOfWorkspace { limb: Limb::Central, excess: x2.abs() - a5 });
@@ -287,10 +287,10 @@ pub(crate) fn limb_angles<const L: usize>(
     x: &[Vector3<f64>; L],
     branch: &[Branch; L],
 ) -> ([[f64; L]; 2], [[f64; L]; 2]) {
-    let (a1, a2, dl) = (p.a1(), p.a2(), p.L() - p.l());
+    let (a1, a22, dl) = (p.a1(), p.a2_sq(), p.dl());
     let (mut sin, mut cos, mut ratio) = ([[0.0; L]; 2], [[0.0; L]; 2], [[0.0; L]; 2]);
     for j in 0..L {
-        let rho2 = a2 * a2 - x[j][0] * x[j][0];
+        let rho2 = a22 - x[j][0] * x[j][0];
         let beta = x[j][2];
         for (limb, (alpha, elbow)) in
             [(x[j][1] + dl, branch[j].left), (-x[j][1] + dl, branch[j].right)].into_iter().enumerate()
@@ -336,10 +336,10 @@ pub fn inverse_kinematics_on(
     for (limb, (ratio, alpha)) in [Limb::Left, Limb::Right].into_iter().zip(ratios.into_iter().zip([x[1], -x[1]])) {
         if !reaches(ratio[0]) {
             // squared-reach shortfall: (|k| − r)·2a1 in m² (r by hypot: no overflow)
-            let (a1, a2, dl) = (p.a1(), p.a2(), p.L() - p.l());
+            let (a1, a22, dl) = (p.a1(), p.a2_sq(), p.dl());
             let (alpha, beta) = (alpha + dl, x[2]);
             let r = num_traits::Float::hypot(alpha, beta);
-            let k = (a2 * a2 - x[0] * x[0] - alpha * alpha - beta * beta - a1 * a1) / (2.0 * a1);
+            let k = (a22 - x[0] * x[0] - alpha * alpha - beta * beta - a1 * a1) / (2.0 * a1);
             return Err(Error::OutOfWorkspace { limb, excess: (k.abs() - r) * 2.0 * a1 });
         }
     }
@@ -362,8 +362,8 @@ pub const ASSEMBLY_TOL: f64 = 1e-9;
 /// largest residual (m²) otherwise.
 pub fn check_assembly(p: &Params, q: &Vector3<f64>, x: &Vector3<f64>) -> Result<(), Error> {
     let r = constraint_residuals(p, q, x);
-    let a2 = p.a2();
-    let excess = (r[0].abs() / a2).max(r[1].abs() / (a2 * a2)).max(r[2].abs() / (a2 * a2));
+    let (a2, a22) = (p.a2(), p.a2_sq());
+    let excess = (r[0].abs() / a2).max(r[1].abs() / a22).max(r[2].abs() / a22);
     #[allow(clippy::neg_cmp_op_on_partial_ord)] // NaN must fail too
     if !(excess <= ASSEMBLY_TOL) {
         return Err(Error::OutOfWorkspace { limb: Limb::Both, excess: excess * a2 * a2 });
@@ -470,21 +470,21 @@ impl<S: Lane> Configuration<S> {
     /// parallelogram is flat or cannot reach).
     #[inline(always)]
     pub fn margins(&self, p: &Params) -> [S; 4] {
-        let (a1a2, a22) = (S::splat(1.0 / (p.a1() * p.a2())), S::splat(1.0 / (p.a2() * p.a2())));
+        let (a1a2, a22) = (S::splat(1.0 / (p.a1() * p.a2())), S::splat(p.inv_a2_sq()));
         [self.det_jx * a22, self.jq[1] * a1a2, self.jq[2] * a1a2, self.s * S::splat(1.0 / p.a5())]
     }
 
     /// The position-level quantities from q, x and the sines and cosines of q2, q3.
     #[inline(always)]
     pub(crate) fn from_trig(p: &Params, q: &Vector3<S>, x: &Vector3<S>, sc2: (S, S), sc3: (S, S)) -> Self {
-        let (a1, dl) = (S::splat(p.a1()), S::splat(p.L() - p.l()));
+        let (a1, dl) = (S::splat(p.a1()), S::splat(p.dl()));
         let (s2, c2) = sc2;
         let (s3, c3) = sc3;
         let u = Vector3::new(x[0], x[1] + dl + a1 * c2, x[2] - a1 * s2);
         let w = Vector3::new(x[0], x[1] - dl - a1 * c3, x[2] - a1 * s3);
         let jq = Vector3::new(S::splat(1.0), a1 * (u[1] * s2 + u[2] * c2), a1 * (w[2] * c3 - w[1] * s3));
         let det_jx = u[1] * w[2] - u[2] * w[1];
-        let s = (S::splat(p.a5() * p.a5()) - x[1] * x[1]).max0().sqrt();
+        let s = (S::splat(p.a5_sq()) - x[1] * x[1]).max0().sqrt();
         Configuration { q: *q, x: *x, sc2, sc3, u, w, jq, det_jx, inv_det_jx: S::splat(1.0) / det_jx, s }
     }
 

@@ -14,11 +14,14 @@ macro_rules! params {
         }
 
         /// Validated, immutable physical parameters. Read them with the accessor of the same
-        /// name. Nothing derived is stored here: what the algorithms precompute from them lives
-        /// with the algorithms (see [`crate::dynamics::Coefficients`]).
+        /// name. What the algorithms precompute from them lives with the algorithms (see
+        /// [`crate::dynamics::Coefficients`]), but for the few products of lengths that the
+        /// kinematics reads at every sample ([`Params::a2_sq`], [`Params::dl`],
+        /// [`Params::a5_sq`], [`Params::inv_a2_sq`]), computed once here.
         #[derive(Clone, Copy, Debug, PartialEq)]
         pub struct Params {
             raw: RawParams,
+            derived: Derived,
         }
 
         #[allow(non_snake_case)]
@@ -205,7 +208,48 @@ impl RawParams {
     }
 }
 
+/// The products of lengths of [`Params::a2_sq`] and its neighbours (a function of the raw
+/// values: equal raw values, equal derived ones).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Derived {
+    a2_sq: f64,
+    dl: f64,
+    a5_sq: f64,
+    inv_a2_sq: f64,
+}
+
+impl Derived {
+    fn new(raw: &RawParams) -> Self {
+        let a2_sq = raw.a2 * raw.a2;
+        Derived { a2_sq, dl: raw.L - raw.l, a5_sq: raw.a5 * raw.a5, inv_a2_sq: 1.0 / a2_sq }
+    }
+}
+
 impl Params {
+    /// a2² (m²): the squared length of the distal bars (eq. 1).
+    #[inline(always)]
+    pub fn a2_sq(&self) -> f64 {
+        self.derived.a2_sq
+    }
+
+    /// L − l (m): how far a base joint lies beyond its platform joint along x2 (eq. 1).
+    #[inline(always)]
+    pub fn dl(&self) -> f64 {
+        self.derived.dl
+    }
+
+    /// a5² (m²): the squared length of the parallelogram bars (eq. 5f).
+    #[inline(always)]
+    pub fn a5_sq(&self) -> f64 {
+        self.derived.a5_sq
+    }
+
+    /// 1/a2² (1/m²).
+    #[inline(always)]
+    pub fn inv_a2_sq(&self) -> f64 {
+        self.derived.inv_a2_sq
+    }
+
     /// Validates `raw`: every field finite; all lengths (a4 and a6 included) > 0; the masses,
     /// the load `M`, the inertias, the friction coefficients and `v_eps` ≥ 0 (a massless bar
     /// is physical, a zero-length one is not); `g` any finite value; and a geometry that can
@@ -228,12 +272,13 @@ impl Params {
         if gap >= raw.a2 {
             return Err(Error::CannotAssemble { gap, a2: raw.a2 });
         }
-        Ok(Params { raw })
+        Ok(Params { raw, derived: Derived::new(&raw) })
     }
 
     /// Table 1 of the paper in SI units, with uniform slender-rod inertias.
     pub fn paper() -> Self {
-        Params { raw: RawParams::default() }
+        let raw = RawParams::default();
+        Params { raw, derived: Derived::new(&raw) }
     }
 
     /// The raw values, e.g. to change some and validate again.

@@ -34,7 +34,7 @@ pub(crate) fn basis<S: Lane>(
     qdd: &Vector3<S>,
     sink: &mut impl Sink<S>,
 ) {
-    let inv_a22 = S::splat(1.0 / (p.a2() * p.a2()));
+    let inv_a22 = S::splat(p.inv_a2_sq());
     let (x2, s) = (c.x[1], c.s);
     let xd2 = m.xd[1];
     let inv_s = S::splat(1.0) / s;
@@ -72,7 +72,7 @@ pub(crate) fn tangent<S: Lane>(
     t: &Tangent<S>,
     sink: &mut impl Sink<S>,
 ) {
-    let (inv_a22, two) = (S::splat(1.0 / (p.a2() * p.a2())), S::splat(2.0));
+    let (inv_a22, two) = (S::splat(p.inv_a2_sq()), S::splat(2.0));
     let (x2, s, xd2, dxd2) = (c.x[1], c.s, m.xd[1], t.xd[1]);
     let inv_s = S::splat(1.0) / s;
     // θ̈_H = num/s, num = ẍ2 + x2 ẋ2²/s²; the term on x2 is θ̈_H/s
