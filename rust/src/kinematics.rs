@@ -8,7 +8,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::error::{Error, Limb, Singularity};
-use crate::lanes::{self, Lane, Lanes};
+use crate::lanes::{self, Lane};
 use crate::params::Params;
 use crate::trig;
 
@@ -24,12 +24,12 @@ pub const COINCIDENT_TOL: f64 = 1e-9;
 pub fn constraint_residuals(p: &Params, q: &Vector3<f64>, x: &Vector3<f64>) -> Vector3<f64> {
     let (s2, c2) = Lane::sin_cos(q[1]);
     let (s3, c3) = Lane::sin_cos(q[2]);
-    let (a1, a2, dl) = (p.a1(), p.a2(), p.L() - p.l());
+    let (a1, a22, dl) = (p.a1(), p.a2_sq(), p.dl());
     let sq = |v: f64| v * v;
     Vector3::new(
         x[0] - q[0],
-        sq(x[0]) + sq(x[1] + dl + a1 * c2) + sq(x[2] - a1 * s2) - a2 * a2,
-        sq(x[0]) + sq(x[1] - dl - a1 * c3) + sq(x[2] - a1 * s3) - a2 * a2,
+        sq(x[0]) + sq(x[1] + dl + a1 * c2) + sq(x[2] - a1 * s2) - a22,
+        sq(x[0]) + sq(x[1] - dl - a1 * c3) + sq(x[2] - a1 * s3) - a22,
     )
 }
 
@@ -72,8 +72,8 @@ pub struct Fk<S: Lane = f64> {
 /// root only while d points along +x2 (docs/conventions.md).
 #[inline(always)]
 fn fk_raw<S: Lane>(p: &Params, q1: S, (s2, c2): (S, S), (s3, c3): (S, S)) -> (Vector3<S>, Fk<S>) {
-    let (a1, dl, half) = (S::splat(p.a1()), S::splat(p.L() - p.l()), S::splat(0.5));
-    let r2 = S::splat(p.a2() * p.a2()) - q1 * q1;
+    let (a1, dl, half) = (S::splat(p.a1()), S::splat(p.dl()), S::splat(0.5));
+    let r2 = S::splat(p.a2_sq()) - q1 * q1;
     // centres of the two circles in the (x2, x3) plane
     let (y2, z2) = (-dl - a1 * c2, a1 * s2);
     let (y3, z3) = (dl + a1 * c3, a1 * s3);
@@ -89,19 +89,22 @@ fn fk_raw<S: Lane>(p: &Params, q1: S, (s2, c2): (S, S), (s3, c3): (S, S)) -> (Ve
 /// mechanism, not a point outside the workspace (with Table 1, q = (0, 1e-9, 1e-9) gives
 /// h² ≈ −1.4e-17 m² through round-off alone).
 #[inline(always)]
-fn tangent_slack(r2: f64, d2: f64) -> f64 {
-    16.0 * f64::EPSILON * (r2 + 0.25 * d2)
+fn tangent_slack<S: Lane>(r2: S, d2: S) -> S {
+    S::splat(16.0 * f64::EPSILON) * (r2 + S::splat(0.25) * d2)
+}
+
+impl<S: Lane> Fk<S> {
+    /// The refusals of [`Fk::check`], in its order, lane-wise: the circles do not meet (nor
+    /// touch, to round-off), and they (nearly) coincide. NaN is refused by the first.
+    #[inline(always)]
+    fn refusals(&self, p: &Params) -> [S::Mask; 2] {
+        let Fk { r2, h2, d2 } = *self;
+        let coincident = S::splat((COINCIDENT_TOL * p.a2()) * (COINCIDENT_TOL * p.a2())).ge_mask(d2);
+        [!(r2.gt_mask(S::zero()) & h2.ge_mask(-tangent_slack(r2, d2))), coincident]
+    }
 }
 
 impl Fk<f64> {
-    /// The refusals of [`Fk::check`], in its order: the circles do not meet (nor touch, to
-    /// round-off), and they (nearly) coincide. NaN is refused by the first.
-    #[inline(always)]
-    fn refusals(&self, p: &Params) -> [bool; 2] {
-        let Fk { r2, h2, d2 } = *self;
-        [!((r2 > 0.0) & (h2 >= -tangent_slack(r2, d2))), d2 <= (COINCIDENT_TOL * p.a2()) * (COINCIDENT_TOL * p.a2())]
-    }
-
     /// The forward kinematics' own checks: the two circles meet (or touch, to round-off),
     /// and are not (nearly) coincident.
     #[inline(always)]
@@ -134,19 +137,25 @@ pub enum Level {
     Task,
 }
 
-/// The refusals of [`check_configuration`], in its order: the parallelogram does not reach
-/// x2 (|x2| ≥ a5), |det Jx|/a2² is below `tol` (or exactly zero), and sin θ_H = s/a5 is.
+/// The refusals of [`check_configuration`], in its order, lane-wise: the parallelogram does
+/// not reach x2 (|x2| ≥ a5), |det Jx|/a2² is below `tol` (or exactly zero, |det Jx| > 0
+/// failing), and sin θ_H = s/a5 is.
 #[inline(always)]
-fn configuration_refusals(p: &Params, tol: f64, x2: f64, det_jx: f64, s: f64) -> [bool; 3] {
-    let (a22, a5) = (p.a2() * p.a2(), p.a5());
-    [x2.abs() >= a5, !((det_jx.abs() >= tol * a22) & (det_jx != 0.0)), !((s >= tol * a5) & (s > 0.0))]
+fn configuration_refusals<S: Lane>(p: &Params, tol: f64, x2: S, det_jx: S, s: S) -> [S::Mask; 3] {
+    let (a22, a5, zero) = (p.a2_sq(), p.a5(), S::zero());
+    let det = det_jx.abs();
+    [
+        x2.abs().ge_mask(S::splat(a5)),
+        !(det.ge_mask(S::splat(tol * a22)) & det.gt_mask(zero)),
+        !(s.ge_mask(S::splat(tol * a5)) & s.gt_mask(zero)),
+    ]
 }
 
 /// The further checks the dynamics needs: the parallelogram reaches x2 (|x2| < a5), and
 /// neither |det Jx|/a2² nor sin θ_H = s/a5 is below `tol` (nor exactly zero).
 #[inline(always)]
 pub(crate) fn check_configuration(p: &Params, tol: f64, x2: f64, det_jx: f64, s: f64) -> Result<(), Error> {
-    let (a22, a5) = (p.a2() * p.a2(), p.a5());
+    let (a22, a5) = (p.a2_sq(), p.a5());
     let [reach, det, flat] = configuration_refusals(p, tol, x2, det_jx, s);
     if reach {
         return Err(Error::OutOfWorkspace { limb: Limb::Central, excess: x2.abs() - a5 });
@@ -160,12 +169,13 @@ pub(crate) fn check_configuration(p: &Params, tol: f64, x2: f64, det_jx: f64, s:
     Ok(())
 }
 
-/// The refusals of the arms' checks at [`Level::Task`]: |J_q22|/(a1 a2) and |J_q33|/(a1 a2)
-/// below `tol` (or exactly zero), the left and the right limb.
+/// The refusals of the arms' checks at [`Level::Task`], lane-wise: |J_q22|/(a1 a2) and
+/// |J_q33|/(a1 a2) below `tol` (or exactly zero), the left and the right limb.
 #[inline(always)]
-fn arm_refusals(p: &Params, tol: f64, jq: [f64; 2]) -> [bool; 2] {
-    let singular = |j: f64| !((j.abs() >= tol * (p.a1() * p.a2())) & (j != 0.0));
-    [singular(jq[0]), singular(jq[1])]
+fn arm_refusals<S: Lane>(p: &Params, tol: f64, jq: [S; 2]) -> [S::Mask; 2] {
+    let (min, zero) = (S::splat(tol * (p.a1() * p.a2())), S::zero());
+    let (j2, j3) = (jq[0].abs(), jq[1].abs());
+    [!(j2.ge_mask(min) & j2.gt_mask(zero)), !(j3.ge_mask(min) & j3.gt_mask(zero))]
 }
 
 /// The checks of `level` on the values they read: the forward kinematics' (`fk`), from
@@ -193,15 +203,6 @@ fn check_values(
         }
     }
     Ok(())
-}
-
-/// Whether the values of [`check_values`] pass its checks, computed branch-free (the same
-/// refusals, every one evaluated), so that lanes side by side are tested at once.
-#[inline(always)]
-fn passes(p: &Params, level: Level, tol: f64, fk: Fk, [x2, det_jx, s]: [f64; 3], jq: [f64; 2]) -> bool {
-    let full = lanes::any(configuration_refusals(p, tol, x2, det_jx, s)) & (level >= Level::Full);
-    let task = lanes::any(arm_refusals(p, tol, jq)) & (level >= Level::Task);
-    !(lanes::any(fk.refusals(p)) | full | task)
 }
 
 /// The vector with `v` at index `j` and zeros elsewhere.
@@ -286,10 +287,10 @@ pub(crate) fn limb_angles<const L: usize>(
     x: &[Vector3<f64>; L],
     branch: &[Branch; L],
 ) -> ([[f64; L]; 2], [[f64; L]; 2]) {
-    let (a1, a2, dl) = (p.a1(), p.a2(), p.L() - p.l());
+    let (a1, a22, dl) = (p.a1(), p.a2_sq(), p.dl());
     let (mut sin, mut cos, mut ratio) = ([[0.0; L]; 2], [[0.0; L]; 2], [[0.0; L]; 2]);
     for j in 0..L {
-        let rho2 = a2 * a2 - x[j][0] * x[j][0];
+        let rho2 = a22 - x[j][0] * x[j][0];
         let beta = x[j][2];
         for (limb, (alpha, elbow)) in
             [(x[j][1] + dl, branch[j].left), (-x[j][1] + dl, branch[j].right)].into_iter().enumerate()
@@ -335,10 +336,10 @@ pub fn inverse_kinematics_on(
     for (limb, (ratio, alpha)) in [Limb::Left, Limb::Right].into_iter().zip(ratios.into_iter().zip([x[1], -x[1]])) {
         if !reaches(ratio[0]) {
             // squared-reach shortfall: (|k| − r)·2a1 in m² (r by hypot: no overflow)
-            let (a1, a2, dl) = (p.a1(), p.a2(), p.L() - p.l());
+            let (a1, a22, dl) = (p.a1(), p.a2_sq(), p.dl());
             let (alpha, beta) = (alpha + dl, x[2]);
             let r = num_traits::Float::hypot(alpha, beta);
-            let k = (a2 * a2 - x[0] * x[0] - alpha * alpha - beta * beta - a1 * a1) / (2.0 * a1);
+            let k = (a22 - x[0] * x[0] - alpha * alpha - beta * beta - a1 * a1) / (2.0 * a1);
             return Err(Error::OutOfWorkspace { limb, excess: (k.abs() - r) * 2.0 * a1 });
         }
     }
@@ -361,8 +362,8 @@ pub const ASSEMBLY_TOL: f64 = 1e-9;
 /// largest residual (m²) otherwise.
 pub fn check_assembly(p: &Params, q: &Vector3<f64>, x: &Vector3<f64>) -> Result<(), Error> {
     let r = constraint_residuals(p, q, x);
-    let a2 = p.a2();
-    let excess = (r[0].abs() / a2).max(r[1].abs() / (a2 * a2)).max(r[2].abs() / (a2 * a2));
+    let (a2, a22) = (p.a2(), p.a2_sq());
+    let excess = (r[0].abs() / a2).max(r[1].abs() / a22).max(r[2].abs() / a22);
     #[allow(clippy::neg_cmp_op_on_partial_ord)] // NaN must fail too
     if !(excess <= ASSEMBLY_TOL) {
         return Err(Error::OutOfWorkspace { limb: Limb::Both, excess: excess * a2 * a2 });
@@ -448,23 +449,19 @@ impl<S: Lane> Configuration<S> {
         (Self::from_trig(p, q, &x, sc2, sc3), fk)
     }
 
-    /// Whether every one of the `L` configurations side by side passes the checks of
-    /// `level` (those of [`Configuration::check`], lane-wise into one mask tested once).
+    /// Whether every one of the configurations side by side passes the checks of `level`
+    /// (the refusals of [`Configuration::check`], every one evaluated lane-wise and or-ed
+    /// into one mask tested once).
     #[inline(always)]
-    pub(crate) fn lanes_pass<const L: usize>(&self, p: &Params, fk: &Fk<S>, level: Level, tol: f64) -> bool
-    where
-        S: Lanes<L>,
-    {
-        let (r2, h2, d2) = (fk.r2.to_array(), fk.h2.to_array(), fk.d2.to_array());
-        let (x2, det, s) = (self.x[1].to_array(), self.det_jx.to_array(), self.s.to_array());
-        let (j2, j3) = (self.jq[1].to_array(), self.jq[2].to_array());
-        // a plain loop, not array::from_fn (whose closure is not always inlined)
-        let mut pass = [false; L];
-        for (j, ok) in pass.iter_mut().enumerate() {
-            let fk = Fk { r2: r2[j], h2: h2[j], d2: d2[j] };
-            *ok = passes(p, level, tol, fk, [x2[j], det[j], s[j]], [j2[j], j3[j]]);
+    pub(crate) fn lanes_pass(&self, p: &Params, fk: &Fk<S>, level: Level, tol: f64) -> bool {
+        let mut refused = lanes::any(fk.refusals(p));
+        if level >= Level::Full {
+            refused = refused | lanes::any(configuration_refusals(p, tol, self.x[1], self.det_jx, self.s));
         }
-        lanes::all(pass)
+        if level >= Level::Task {
+            refused = refused | lanes::any(arm_refusals(p, tol, [self.jq[1], self.jq[2]]));
+        }
+        !S::any_lane(refused)
     }
 
     /// The normalized singularity margins, the one definition used everywhere:
@@ -473,21 +470,21 @@ impl<S: Lane> Configuration<S> {
     /// parallelogram is flat or cannot reach).
     #[inline(always)]
     pub fn margins(&self, p: &Params) -> [S; 4] {
-        let (a1a2, a22) = (S::splat(1.0 / (p.a1() * p.a2())), S::splat(1.0 / (p.a2() * p.a2())));
+        let (a1a2, a22) = (S::splat(1.0 / (p.a1() * p.a2())), S::splat(p.inv_a2_sq()));
         [self.det_jx * a22, self.jq[1] * a1a2, self.jq[2] * a1a2, self.s * S::splat(1.0 / p.a5())]
     }
 
     /// The position-level quantities from q, x and the sines and cosines of q2, q3.
     #[inline(always)]
     pub(crate) fn from_trig(p: &Params, q: &Vector3<S>, x: &Vector3<S>, sc2: (S, S), sc3: (S, S)) -> Self {
-        let (a1, dl) = (S::splat(p.a1()), S::splat(p.L() - p.l()));
+        let (a1, dl) = (S::splat(p.a1()), S::splat(p.dl()));
         let (s2, c2) = sc2;
         let (s3, c3) = sc3;
         let u = Vector3::new(x[0], x[1] + dl + a1 * c2, x[2] - a1 * s2);
         let w = Vector3::new(x[0], x[1] - dl - a1 * c3, x[2] - a1 * s3);
         let jq = Vector3::new(S::splat(1.0), a1 * (u[1] * s2 + u[2] * c2), a1 * (w[2] * c3 - w[1] * s3));
         let det_jx = u[1] * w[2] - u[2] * w[1];
-        let s = (S::splat(p.a5() * p.a5()) - x[1] * x[1]).max0().sqrt();
+        let s = (S::splat(p.a5_sq()) - x[1] * x[1]).max0().sqrt();
         Configuration { q: *q, x: *x, sc2, sc3, u, w, jq, det_jx, inv_det_jx: S::splat(1.0) / det_jx, s }
     }
 
