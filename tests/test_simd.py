@@ -67,6 +67,9 @@ def test_unknown_level_warns_and_falls_back() -> None:
     env = {**os.environ, "ASYMBOT_SIMD": "avx3"}
     code = "import asymbot_rs; print(asymbot_rs.simd_level())"
     done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
-    best = "avx2" if "avx2" in asymbot_rs.simd_levels() else "sse2"
+    plain = {k: v for k, v in os.environ.items() if k != "ASYMBOT_SIMD"}
+    default = subprocess.run([sys.executable, "-c", code], env=plain, capture_output=True, text=True, check=True)
+    best = default.stdout.strip()
+    assert best in asymbot_rs.simd_levels() and best != "scalar"
     assert done.stdout.strip() == best
     assert f"ASYMBOT_SIMD=avx3: unknown SIMD level (expected scalar, sse2, avx2 or avx512); using {best}" in done.stderr

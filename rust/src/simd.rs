@@ -10,8 +10,8 @@
 //! | `avx2`   | 4     | four lanes in one AVX register, computed with AVX intrinsics (`lanes::F4Avx`), FMA available to the compiler |
 //! | `avx512` | 8     | eight lanes in one AVX-512 register, computed with AVX-512F/DQ intrinsics (`lanes::F8Avx512`), AVX-512F, DQ, VL |
 //!
-//! The default is [`best`]: `avx2` where the CPU has it (also on AVX-512 CPUs, see there),
-//! else `sse2`; the environment variable `ASYMBOT_SIMD` (`scalar`, `sse2`,
+//! The default is [`best`]: the widest level the CPU has (`avx2` on the AVX-512 Xeons that
+//! lower their clock for it, see there); the environment variable `ASYMBOT_SIMD` (`scalar`, `sse2`,
 //! `avx2` or `avx512`, read once) forces one. An unknown value, or a level the CPU lacks, is
 //! reported on stderr and the default level is used instead. Every level
 //! gives the same bits: the kernels are IEEE operations lane by lane (Rust does not contract
@@ -107,15 +107,17 @@ impl std::error::Error for UnknownLevel {}
 #[cfg(feature = "std")]
 impl std::error::Error for Unavailable {}
 
-/// The default level: `avx2` where the CPU has it, else `sse2`; not `avx512` even where the
-/// CPU has it. On this project's Xeon `avx512` made every batched call faster at N = 1e3
-/// (0.63–0.99 × the time from Python), but from N = 1e5 on the derivatives gained nothing
-/// there (their 216 B a sample leave the cache), so that their cost rose to 3.3–4.6 × one
-/// inverse dynamics against 2.5–3.1 × at `avx2`; and on older AVX-512 Xeons 512-bit code
-/// lowers the clock of everything running beside it, which this VM cannot show
-/// (docs/performance.md, "The default level"). `ASYMBOT_SIMD=avx512` or
-/// [`crate::Mechanism::with_simd_level`] selects it.
+/// The default level: the widest the CPU has, except on AVX-512 CPUs without AVX-512 VBMI2,
+/// where it is `avx2`. Those are the Skylake-SP to Cooper Lake Xeons, on which 512-bit code lowers
+/// the clock of everything running beside it. Ice Lake and later, and AMD Zen 4 and later,
+/// have VBMI2 and lose little or no clock. On this project's Xeon (Sapphire Rapids class)
+/// `avx512` is the fastest level for every batched call, in inverse dynamics 0.70 × the
+/// time of `avx2` (docs/performance.md, "The default level"). `ASYMBOT_SIMD` or
+/// [`crate::Mechanism::with_simd_level`] selects another.
 pub fn best() -> Level {
+    if detect::avx512_light() {
+        return Level::Avx512;
+    }
     [Level::Avx2, Level::Sse2].into_iter().find(|l| l.available()).unwrap_or(Level::Sse2)
 }
 
@@ -157,6 +159,10 @@ mod detect {
             && std::is_x86_feature_detected!("avx512vl")
             && avx2()
     }
+    /// AVX-512 on a CPU that does not lower its clock much for it (see `best`).
+    pub fn avx512_light() -> bool {
+        avx512() && std::is_x86_feature_detected!("avx512vbmi2")
+    }
 }
 
 #[cfg(not(all(feature = "std", any(target_arch = "x86", target_arch = "x86_64"))))]
@@ -165,6 +171,9 @@ mod detect {
         false
     }
     pub fn avx512() -> bool {
+        false
+    }
+    pub fn avx512_light() -> bool {
         false
     }
 }
