@@ -50,12 +50,14 @@ const C4: f64 = f64::from_bits(0xBE92_7E4F_809C_52AD);
 const C5: f64 = f64::from_bits(0x3E21_EE9E_BDB4_B1C4);
 const C6: f64 = f64::from_bits(0xBDA8_FAE9_BE88_38D4);
 
-/// s + e = a + b exactly (Knuth's two-sum, for any magnitudes).
+/// s + e = a + b exactly where a is an integer multiple of b's ulp (in particular where
+/// |a| ≥ |b|): Dekker's fast two-sum, three operations in a chain of three where Knuth's
+/// two-sum takes six in a chain of five. Where |a| < |b|, a + b is a multiple of ulp(b)
+/// below 2|b|, so that s is exact or off by ulp(b), and s − a = b ± that is exact.
 #[inline(always)]
-fn two_sum<T: Quadrant>(a: T, b: T) -> (T, T) {
+fn fast_two_sum<T: Quadrant>(a: T, b: T) -> (T, T) {
     let s = a + b;
-    let bb = s - a;
-    (s, (a - (s - bb)) + (b - bb))
+    (s, b - (s - a))
 }
 
 /// What [`reduced`] needs of a lane type beyond its arithmetic: the quadrant's swap and
@@ -87,20 +89,34 @@ pub(crate) fn reduced<T: Quadrant>(q: T) -> (T, T) {
     let c = T::splat; // c(x): x in every lane
     let shifted = q * c(core::f64::consts::FRAC_2_PI) + c(TOINT);
     let k = shifted - c(TOINT);
-    // r = hi + lo = q − k·π/2: q − k·P1 exact (Sterbenz), k·P2 and k·P3 exact products
-    let (s1, e1) = two_sum(q - k * c(P1), -(k * c(P2)));
-    let (hi, e2) = two_sum(s1, -(k * c(P3)));
-    let lo = (e1 + e2) - k * c(P3T);
+    // r = hi − tail = q − k·π/2: t = q − k·P1 exact (Sterbenz; k·P1 exact), m + em =
+    // −k·P2 − k·P3 (exact products; fast two-sum, |k·P2| ≥ |k·P3|), hi + e = t + m (fast
+    // two-sum: for k ≠ 0, |q| ≥ π/4 and k·P1 make t a multiple of 2⁻⁵³, and |m| < 2⁻¹⁷ has
+    // an ulp below that). Departs from fdlibm's two Knuth two-sums in sequence (t − k·P2, then
+    // − k·P3): the same exact sum, its two tails computed side by side (a chain of 9
+    // operations from k to the tail instead of 15, and 7 fewer operations)
+    let t = q - k * c(P1);
+    let (m, em) = fast_two_sum(k * c(-P2), k * c(-P3));
+    let (hi, e) = fast_two_sum(t, m);
+    let tail = (k * c(P3T) - em) - e;
     let z = hi * hi;
     let w = z * z;
-    // sin(hi + lo) ≈ sin hi + lo·cos hi, and cos(hi + lo) ≈ cos hi − lo·sin hi (fdlibm)
-    let rs = c(S2) + z * (c(S3) + z * c(S4)) + z * w * (c(S5) + z * c(S6));
-    let v = z * hi;
-    let sin = hi - ((z * (c(0.5) * lo - v * rs) - lo) - v * c(S1));
-    let rc = z * (c(C1) + z * (c(C2) + z * c(C3))) + w * w * (c(C4) + z * (c(C5) + z * c(C6)));
-    let hz = c(0.5) * z;
+    let (hz, zw) = (c(0.5) * z, z * w);
     let one_hz = c(1.0) - hz;
-    let cos = one_hz + (((c(1.0) - one_hz) - hz) + (z * rc - hi * lo));
+    // sin(hi − tail) ≈ sin hi − tail·cos hi, and cos(hi − tail) ≈ cos hi + tail·sin hi
+    // (fdlibm); the sums split so that the polynomials' chains are short (Estrin-like), and
+    // the small terms summed in another order than fdlibm's (see below), all before hi
+    let rs = ((c(S2) + z * c(S3)) + w * c(S4)) + zw * (c(S5) + z * c(S6));
+    let v = z * hi;
+    // fdlibm: hi − ((z·(½·lo − v·rs) − lo) − v·S1) with lo = −tail: the same terms with
+    // z·v·rs subtracted last, so that tail's and v·S1's part waits for neither rs nor v·rs
+    let sin = hi - ((tail * one_hz - v * c(S1)) - (z * v) * rs);
+    // z·rc of fdlibm's rc = z·(C1 + z·(C2 + z·C3)) + w²·(C4 + z·(C5 + z·C6)), as
+    // z²·(C1 + z·C2 + z²·C3) + z⁵·(C4 + z·C5 + z²·C6)
+    let zrc = w * ((c(C1) + z * c(C2)) + w * c(C3)) + (w * zw) * ((c(C4) + z * c(C5)) + w * c(C6));
+    // fdlibm: one_hz + (((1 − one_hz) − hz) + (z·rc − hi·lo)): the round-off of one_hz and
+    // the tail's term summed first, z·rc last
+    let cos = one_hz + ((((c(1.0) - one_hz) - hz) + hi * tail) + zrc);
     T::quadrant(shifted, sin, cos)
 }
 
