@@ -69,9 +69,10 @@ pub struct Fk<S: Lane = f64> {
 /// With d = P3 − P2 the vector between the circle centres and n = (−d3, d2)/|d| its normal,
 /// the two roots are M ± h·n (M the midpoint, h the half chord), and det Jx = ±h·|d|: the
 /// working mode is the + root. This departs from "the larger-x3 root", which is the same
-/// root only while d points along +x2 (docs/conventions.md).
+/// root only while d points along +x2 (docs/conventions.md). Also returns h·|d| = k·d²
+/// (k = h/|d|), det Jx in the working mode.
 #[inline(always)]
-fn fk_raw<S: Lane>(p: &Params, q1: S, (s2, c2): (S, S), (s3, c3): (S, S)) -> (Vector3<S>, Fk<S>) {
+fn fk_raw<S: Lane>(p: &Params, q1: S, (s2, c2): (S, S), (s3, c3): (S, S)) -> (Vector3<S>, Fk<S>, S) {
     let (a1, dl, half) = (S::splat(p.a1()), S::splat(p.dl()), S::splat(0.5));
     let r2 = S::splat(p.a2_sq()) - q1 * q1;
     // centres of the two circles in the (x2, x3) plane
@@ -81,7 +82,8 @@ fn fk_raw<S: Lane>(p: &Params, q1: S, (s2, c2): (S, S), (s3, c3): (S, S)) -> (Ve
     let d2 = dy * dy + dz * dz;
     let h2 = r2 - S::splat(0.25) * d2;
     let k = (h2.max0() / d2).sqrt();
-    (Vector3::new(q1, half * (y2 + y3) - k * dz, half * (z2 + z3) + k * dy), Fk { r2, h2, d2 })
+    let x = Vector3::new(q1, half * (y2 + y3) - k * dz, half * (z2 + z3) + k * dy);
+    (x, Fk { r2, h2, d2 }, k * d2)
 }
 
 /// Round-off allowance on h² = r² − d²/4 (m²): a half chord this slightly negative is the
@@ -425,7 +427,7 @@ impl Configuration {
     /// The position-level quantities at a given (q, x), without checks: (q, x) must satisfy
     /// eq. 1.
     pub fn assemble(p: &Params, q: &Vector3<f64>, x: &Vector3<f64>) -> Self {
-        Self::from_trig(p, q, x, Lane::sin_cos(q[1]), Lane::sin_cos(q[2]))
+        Self::from_trig(p, q, x, Lane::sin_cos(q[1]), Lane::sin_cos(q[2]), None)
     }
 
     /// Jx of eq. 2.
@@ -445,8 +447,8 @@ impl<S: Lane> Configuration<S> {
     #[inline(always)]
     pub fn compute(p: &Params, q: &Vector3<S>) -> (Self, Fk<S>) {
         let (sc2, sc3) = (q[1].sin_cos(), q[2].sin_cos());
-        let (x, fk) = fk_raw(p, q[0], sc2, sc3);
-        (Self::from_trig(p, q, &x, sc2, sc3), fk)
+        let (x, fk, hd) = fk_raw(p, q[0], sc2, sc3);
+        (Self::from_trig(p, q, &x, sc2, sc3, Some(hd)), fk)
     }
 
     /// Whether every one of the configurations side by side passes the checks of `level`
@@ -474,16 +476,32 @@ impl<S: Lane> Configuration<S> {
         [self.det_jx * a22, self.jq[1] * a1a2, self.jq[2] * a1a2, self.s * S::splat(1.0 / p.a5())]
     }
 
-    /// The position-level quantities from q, x and the sines and cosines of q2, q3.
+    /// The position-level quantities from q, x and the sines and cosines of q2, q3; `hd` is
+    /// h·|d| where the forward kinematics computed x in the working mode (see `fk_raw`), det Jx
+    /// there.
     #[inline(always)]
-    pub(crate) fn from_trig(p: &Params, q: &Vector3<S>, x: &Vector3<S>, sc2: (S, S), sc3: (S, S)) -> Self {
+    pub(crate) fn from_trig(
+        p: &Params,
+        q: &Vector3<S>,
+        x: &Vector3<S>,
+        sc2: (S, S),
+        sc3: (S, S),
+        hd: Option<S>,
+    ) -> Self {
         let (a1, dl) = (S::splat(p.a1()), S::splat(p.dl()));
         let (s2, c2) = sc2;
         let (s3, c3) = sc3;
         let u = Vector3::new(x[0], x[1] + dl + a1 * c2, x[2] - a1 * s2);
         let w = Vector3::new(x[0], x[1] - dl - a1 * c3, x[2] - a1 * s3);
         let jq = Vector3::new(S::splat(1.0), a1 * (u[1] * s2 + u[2] * c2), a1 * (w[2] * c3 - w[1] * s3));
-        let det_jx = u[1] * w[2] - u[2] * w[1];
+        // Departure: where x is the forward kinematics' working-mode root, det Jx = h·|d|
+        // (fk_raw), so that det Jx and 1/det Jx need not wait for x, u and w (five operations
+        // fewer on their chain); as accurate as u2·w3 − u3·w2 (within 2e-14 of it for
+        // det Jx/a2² ≥ 0.01) and ≥ 0, as the working mode is. At a given x, u2·w3 − u3·w2
+        let det_jx = match hd {
+            Some(hd) => hd,
+            None => u[1] * w[2] - u[2] * w[1],
+        };
         let s = (S::splat(p.a5_sq()) - x[1] * x[1]).max0().sqrt();
         Configuration { q: *q, x: *x, sc2, sc3, u, w, jq, det_jx, inv_det_jx: S::splat(1.0) / det_jx, s }
     }
