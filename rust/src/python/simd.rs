@@ -5,7 +5,7 @@ use pyo3::prelude::*;
 use crate::simd::{self, Level};
 
 /// The SIMD level the batched calls use: "scalar", "sse2", "avx2" or "avx512" (by default
-/// "avx2" where the CPU has it, else "sse2"; ASYMBOT_SIMD forces one).
+/// the widest the CPU has, "avx2" on AVX-512 CPUs without VBMI2; ASYMBOT_SIMD forces one).
 #[pyfunction]
 pub fn simd_level() -> &'static str {
     simd::level().name()
