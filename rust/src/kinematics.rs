@@ -497,7 +497,8 @@ impl<S: Lane> Configuration<S> {
         // Departure: where x is the forward kinematics' working-mode root, det Jx = h·|d|
         // (fk_raw), so that det Jx and 1/det Jx need not wait for x, u and w (five operations
         // fewer on their chain); as accurate as u2·w3 − u3·w2 (within 2e-14 of it for
-        // det Jx/a2² ≥ 0.01) and ≥ 0, as the working mode is. At a given x, u2·w3 − u3·w2
+        // det Jx/a2² ≥ 0.01) and ≥ 0, as the working mode is. At a given x (`assemble`), the
+        // general u2·w3 − u3·w2 (a match, not a closure: see `jxq`).
         let det_jx = match hd {
             Some(hd) => hd,
             None => u[1] * w[2] - u[2] * w[1],
