@@ -69,8 +69,8 @@ pub struct Fk<S: Lane = f64> {
 /// With d = P3 − P2 the vector between the circle centres and n = (−d3, d2)/|d| its normal,
 /// the two roots are M ± h·n (M the midpoint, h the half chord), and det Jx = ±h·|d|: the
 /// working mode is the + root. This departs from "the larger-x3 root", which is the same
-/// root only while d points along +x2 (docs/conventions.md). Also returns h·|d| = k·d²
-/// (k = h/|d|), det Jx in the working mode.
+/// root only while d points along +x2 (docs/conventions.md). Also returns h·|d| = √(h²·d²),
+/// det Jx in the working mode.
 #[inline(always)]
 fn fk_raw<S: Lane>(p: &Params, q1: S, (s2, c2): (S, S), (s3, c3): (S, S)) -> (Vector3<S>, Fk<S>, S) {
     let (a1, dl, half) = (S::splat(p.a1()), S::splat(p.dl()), S::splat(0.5));
@@ -81,9 +81,12 @@ fn fk_raw<S: Lane>(p: &Params, q1: S, (s2, c2): (S, S), (s3, c3): (S, S)) -> (Ve
     let (dy, dz) = (y3 - y2, z3 - z2);
     let d2 = dy * dy + dz * dz;
     let h2 = r2 - S::splat(0.25) * d2;
-    let k = (h2.max0() / d2).sqrt();
+    // h·|d| as one square root, with 1/d² computed beside it, and h/|d| = h·|d|·(1/d²): the
+    // division no longer sits between d² and the square root on the way to x and det Jx
+    let hd = (h2.max0() * d2).sqrt();
+    let k = hd * (S::splat(1.0) / d2);
     let x = Vector3::new(q1, half * (y2 + y3) - k * dz, half * (z2 + z3) + k * dy);
-    (x, Fk { r2, h2, d2 }, k * d2)
+    (x, Fk { r2, h2, d2 }, hd)
 }
 
 /// Round-off allowance on h² = r² − d²/4 (m²): a half chord this slightly negative is the
