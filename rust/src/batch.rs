@@ -22,7 +22,7 @@ use crate::dynamics::Model;
 use crate::error::{BatchError, Error, ErrorCode, Input};
 use crate::kinematics::{self, Assembly, Branch, Configuration, Fk};
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-use crate::lanes::{F4Avx, F8Avx512};
+use crate::lanes::{F4Avx, F8Avx512, Pair};
 use crate::lanes::{Lanes, F4};
 use crate::mechanism::{
     BiasForces, Branches, DynamicsTerms, ForwardDynamics, ForwardDynamicsDerivatives, GravityForces, InverseDynamics,
@@ -170,15 +170,15 @@ where
         let rows = outs[0].len() / widths[0];
         let (mut r, mut failed) = (0, 0);
         while r < rows {
-            let whole = L > 1 && r + L <= rows;
-            if whole && group.group(start + r, &mut outs, r) {
+            let done = if L > 1 { group.group(start + r, &mut outs, r, rows - r) } else { 0 };
+            if done > 0 {
                 if let Some(c) = codes.as_deref_mut() {
-                    c[r..r + L].fill(ErrorCode::Ok as u8);
+                    c[r..r + done].fill(ErrorCode::Ok as u8);
                 }
-                r += L;
+                r += done;
                 continue;
             }
-            let end = if whole { r + L } else { r + 1 };
+            let end = if r + L <= rows { r + L } else { r + 1 };
             for r in r..end {
                 let (res, code) = match one(start + r) {
                     Ok(res) => (res, ErrorCode::Ok),
@@ -202,21 +202,22 @@ where
     }
 }
 
-/// How the driver computes the `L` rows from row `i` on at once into rows r.. of the chunk's
-/// `K` outputs, or declines with `false` (writing nothing). A trait rather than a closure, so
-/// that the group evaluation is inlined into the driver's chunk loop (a closure was not
-/// always), where the instruction set of the chunk applies.
+/// How the driver computes rows from row `i` on at once into rows r.. of the chunk's `K`
+/// outputs, at most `left` of them: the number written, or 0 where it declines (writing
+/// nothing). A trait rather than a closure, so that the group evaluation is inlined into the
+/// driver's chunk loop (a closure was not always), where the instruction set of the chunk
+/// applies.
 trait Group<const K: usize>: Sync {
-    /// Rows i.. into rows r.., or `false`.
-    fn group(&self, i: usize, outs: &mut [&mut [f64]; K], r: usize) -> bool;
+    /// Rows i.. into rows r.. (at most `left`): how many, or 0.
+    fn group(&self, i: usize, outs: &mut [&mut [f64]; K], r: usize, left: usize) -> usize;
 }
 
 /// No groups: every row through the scalar path.
 struct NoGroups;
 impl<const K: usize> Group<K> for NoGroups {
     #[inline(always)]
-    fn group(&self, _: usize, _: &mut [&mut [f64]; K], _: usize) -> bool {
-        false
+    fn group(&self, _: usize, _: &mut [&mut [f64]; K], _: usize, _: usize) -> usize {
+        0
     }
 }
 
@@ -226,8 +227,24 @@ impl<R: Rows<W>, S: Lanes<L>, I: Isa, const L: usize, const W: usize, const K: u
     for InLanes<'_, R, S, I, L, W>
 {
     #[inline(always)]
-    fn group(&self, i: usize, outs: &mut [&mut [f64]; K], r: usize) -> bool {
-        self.0.group::<S, I, L, K>(i, outs, r)
+    fn group(&self, i: usize, outs: &mut [&mut [f64]; K], r: usize, left: usize) -> usize {
+        if left >= L && self.0.group::<S, I, L, K>(i, outs, r) {
+            L
+        } else {
+            0
+        }
+    }
+}
+
+/// The groups of `A`, and where it declines (too few rows left, or a sample it cannot vouch
+/// for) those of the narrower `B`: a batch's last rows in narrower lanes.
+impl<A: Group<K>, B: Group<K>, const K: usize> Group<K> for (A, B) {
+    #[inline(always)]
+    fn group(&self, i: usize, outs: &mut [&mut [f64]; K], r: usize, left: usize) -> usize {
+        match self.0.group(i, outs, r, left) {
+            0 => self.1.group(i, outs, r, left),
+            done => done,
+        }
     }
 }
 
@@ -244,6 +261,8 @@ trait Rows<const W: usize>: Sync {
     ) -> bool;
     /// Sample i through the scalar path, or its error.
     fn one(&self, i: usize) -> Result<[f64; W], Error>;
+    /// [`Kernel::PAIRED`]
+    const PAIRED: bool;
 }
 
 /// A [`Kernel`] over the `NI` inputs.
@@ -254,6 +273,7 @@ struct KernelRows<'a, Kn, const NI: usize> {
 }
 
 impl<Kn: Kernel<NI, W>, const NI: usize, const W: usize> Rows<W> for KernelRows<'_, Kn, NI> {
+    const PAIRED: bool = Kn::PAIRED;
     #[inline(always)]
     fn group<S: Lanes<L>, I: Isa, const L: usize, const K: usize>(
         &self,
@@ -286,6 +306,7 @@ impl InverseKinematicsRows<'_> {
 }
 
 impl Rows<3> for InverseKinematicsRows<'_> {
+    const PAIRED: bool = true;
     #[inline(always)]
     fn group<S: Lanes<L>, I: Isa, const L: usize, const K: usize>(
         &self,
@@ -340,12 +361,22 @@ impl Mechanism {
                 )
             };
         }
+        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+        let paired = (
+            InLanes::<R, Pair<F8Avx512>, Avx512, 16, W>(rows, PhantomData),
+            InLanes::<R, F8Avx512, Avx512, 8, W>(rows, PhantomData),
+        );
         match self.simd_level() {
             Level::Scalar => {
                 drive::<NI, W, K, 1, Baseline, _, _>(inputs, outs, widths, Some(name), on_error, NoGroups, one)
             }
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
             Level::Avx2 => at!(F4Avx, 4, Avx2),
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            // a constant condition: only the branch taken is compiled for a kernel
+            Level::Avx512 if R::PAIRED => {
+                drive::<NI, W, K, 16, Avx512, _, _>(inputs, outs, widths, Some(name), on_error, paired, one)
+            }
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
             Level::Avx512 => at!(F8Avx512, 8, Avx512),
             // Sse2, and elsewhere than on x86 the levels that never are available

@@ -69,6 +69,11 @@ pub(crate) trait Kernel<const NI: usize, const W: usize>: Sync {
     const WIDTHS: &'static [usize];
     /// what is computed, for the errors
     const QUANTITY: &'static str;
+    /// Whether the `avx512` level computes this kernel on two registers of lanes a step
+    /// (`lanes::Pair`, 16 samples), which hides the latency of its divisions and square
+    /// roots; `false` for the kernels with so many live values that the second register's
+    /// spills cost more (measured: the derivatives and the regressor, see docs/performance.md).
+    const PAIRED: bool = true;
     /// The output row at the unchecked-but-valid configuration `c` of `args[0]` (on the
     /// register lanes of the `avx2` and `avx512` levels too, `lanes::F4Avx` and
     /// `lanes::F8Avx512`, whose operations are calls in any function not inlined into code
@@ -149,6 +154,7 @@ impl Kernel<1, 18> for Jacobians {
     const INPUTS: [&'static str; 1] = ["q"];
     const WIDTHS: &'static [usize] = &[9, 9];
     const QUANTITY: &'static str = "Jx, Jq";
+    const PAIRED: bool = false;
     #[inline(always)]
     fn eval<S: Lane>(&self, _: &Coefficients, c: &Configuration<S>, _: &[Vector3<S>; 1]) -> [S; 18] {
         let (o, z) = (S::splat(1.0), S::zero());
@@ -280,6 +286,7 @@ impl Kernel<2, 12> for DynamicsTerms {
     const INPUTS: [&'static str; 2] = ["q", "qd"];
     const WIDTHS: &'static [usize] = &[9, 3];
     const QUANTITY: &'static str = "M, h";
+    const PAIRED: bool = false;
     #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 2]) -> [S; 12] {
         cat(&[&m9(dynamics::mass_matrix(k, self.0, c)), &v3(dynamics::bias_forces(k, self.0, c, &a[1]))])
@@ -307,6 +314,7 @@ impl Kernel<3, 48> for RegressorKernel {
     const INPUTS: [&'static str; 3] = ["q", "qd", "qdd"];
     const WIDTHS: &'static [usize] = &[48];
     const QUANTITY: &'static str = "Y";
+    const PAIRED: bool = false;
     #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 48] {
         regressor::regressor(k, self.0, c, &a[1], &a[2])
@@ -336,6 +344,7 @@ impl Kernel<3, 27> for InverseDynamicsDerivatives {
     const INPUTS: [&'static str; 3] = ["q", "qd", "qdd"];
     const WIDTHS: &'static [usize] = &[9, 9, 9];
     const QUANTITY: &'static str = "dtau_dq, dtau_dqd, dtau_dqdd";
+    const PAIRED: bool = false;
     #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 27] {
         let (dq, dqd, dqdd) = dynamics::derivatives::inverse_dynamics_derivatives(k, self.0, c, &a[1], &a[2]);
@@ -362,6 +371,7 @@ impl Kernel<3, 27> for ForwardDynamicsDerivatives {
     const INPUTS: [&'static str; 3] = ["q", "qd", "tau"];
     const WIDTHS: &'static [usize] = &[9, 9, 9];
     const QUANTITY: &'static str = "dqdd_dq, dqdd_dqd, dqdd_dtau";
+    const PAIRED: bool = false;
     #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 27] {
         let (dq, dqd, dtau) = dynamics::derivatives::forward_dynamics_derivatives(k, self.0, c, &a[1], &a[2]);
@@ -388,6 +398,7 @@ impl Kernel<3, 54> for KinematicsDerivativesKernel {
     const INPUTS: [&'static str; 3] = ["q", "qd", "qdd"];
     const WIDTHS: &'static [usize] = &[9, 9, 9, 9, 9, 9];
     const QUANTITY: &'static str = "kinematics derivatives";
+    const PAIRED: bool = false;
     #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 54] {
         let d = dynamics::derivatives::motion_derivatives(k.params(), c, &a[1], &a[2]);
