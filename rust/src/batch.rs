@@ -348,6 +348,9 @@ impl Mechanism {
         on_error: OnError<'_>,
     ) -> Result<usize, BatchError> {
         let one = |i| rows.one(i);
+        // lanes `S` of `L` samples at the instruction set `I`: `at!(S, L, I)` one register of
+        // lanes a step; `at!(S, L, I, paired 2L)` two side by side (`Pair<S>`), the batch's
+        // last rows in one
         macro_rules! at {
             ($s:ty, $l:literal, $isa:ty) => {
                 drive::<NI, W, K, $l, $isa, _, _>(
@@ -360,23 +363,32 @@ impl Mechanism {
                     one,
                 )
             };
+            ($s:ty, $l:literal, $isa:ty, paired $l2:literal) => {
+                drive::<NI, W, K, $l2, $isa, _, _>(
+                    inputs,
+                    outs,
+                    widths,
+                    Some(name),
+                    on_error,
+                    (
+                        InLanes::<R, Pair<$s>, $isa, $l2, W>(rows, PhantomData),
+                        InLanes::<R, $s, $isa, $l, W>(rows, PhantomData),
+                    ),
+                    one,
+                )
+            };
         }
-        #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-        let paired = (
-            InLanes::<R, Pair<F8Avx512>, Avx512, 16, W>(rows, PhantomData),
-            InLanes::<R, F8Avx512, Avx512, 8, W>(rows, PhantomData),
-        );
+        // `R::PAIRED` is a constant: only the arm taken is compiled for a kernel
         match self.simd_level() {
             Level::Scalar => {
                 drive::<NI, W, K, 1, Baseline, _, _>(inputs, outs, widths, Some(name), on_error, NoGroups, one)
             }
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+            Level::Avx2 if R::PAIRED => at!(F4Avx, 4, Avx2, paired 8),
+            #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
             Level::Avx2 => at!(F4Avx, 4, Avx2),
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-            // a constant condition: only the branch taken is compiled for a kernel
-            Level::Avx512 if R::PAIRED => {
-                drive::<NI, W, K, 16, Avx512, _, _>(inputs, outs, widths, Some(name), on_error, paired, one)
-            }
+            Level::Avx512 if R::PAIRED => at!(F8Avx512, 8, Avx512, paired 16),
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
             Level::Avx512 => at!(F8Avx512, 8, Avx512),
             // Sse2, and elsewhere than on x86 the levels that never are available

@@ -10,8 +10,8 @@
 //! lanes plug in, and dual numbers ([`crate::dual::Dual`], generic over the lane) ride on
 //! whatever lanes exist. On x86 the `avx2` level's lanes are a crate-private four-lane type
 //! held in one AVX register and computed with AVX intrinsics (`F4Avx`), the same bits as
-//! [`F4`]; the `avx512` level's are eight lanes in one AVX-512 register (`F8Avx512`), two of
-//! them side by side ([`Pair`]) for the kernels that latency bounds.
+//! [`F4`]; the `avx512` level's are eight lanes in one AVX-512 register (`F8Avx512`); both
+//! levels compute most kernels on two registers side by side ([`Pair`]).
 
 use core::ops::{Add, AddAssign, BitAnd, BitOr, Div, DivAssign, Mul, MulAssign, Neg, Not, Sub, SubAssign};
 
@@ -355,7 +355,8 @@ lane_type!(
 /// Two lane values computed side by side, `2L` samples a step: each operation is the same one
 /// on both halves, issued back to back, so that the halves' independent chains of divisions
 /// and square roots overlap in the core (one register type's latency-bound chain then hides
-/// behind the other's). The `avx512` level's lanes are `Pair<F8Avx512>`.
+/// behind the other's, and one broadcast of a constant serves both). The `avx2` and `avx512`
+/// levels compute most kernels on `Pair<F4Avx>` and `Pair<F8Avx512>` (see [`crate::simd`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pair<T>(pub T, pub T);
 
@@ -719,6 +720,7 @@ mod avx {
     );
 
     pair_lanes!(F8Avx512, 8, 16);
+    pair_lanes!(F4Avx, 4, 8);
 
     /// A truth value per lane of [`F4Avx`]: each lane all ones or all zeros, as `_mm256_cmp_pd`
     /// gives (a value only where [`F4Avx`] may exist).
@@ -1184,6 +1186,7 @@ mod transposes {
             use crate::simd::{Avx2, Avx512};
             if Level::Avx2.available() {
                 Avx2::run(Check::<F4Avx, 4>(PhantomData));
+                Avx2::run(Check::<Pair<F4Avx>, 8>(PhantomData));
             }
             if Level::Avx512.available() {
                 Avx512::run(Check::<F8Avx512, 8>(PhantomData));

@@ -69,10 +69,11 @@ pub(crate) trait Kernel<const NI: usize, const W: usize>: Sync {
     const WIDTHS: &'static [usize];
     /// what is computed, for the errors
     const QUANTITY: &'static str;
-    /// Whether the `avx512` level computes this kernel on two registers of lanes a step
-    /// (`lanes::Pair`, 16 samples), which hides the latency of its divisions and square
-    /// roots; `false` for the kernels with so many live values that the second register's
-    /// spills cost more (measured: the derivatives and the regressor, see docs/performance.md).
+    /// Whether the `avx2` and `avx512` levels compute this kernel on two registers of lanes
+    /// a step (`lanes::Pair`: 8 or 16 samples), which hides the latency of its divisions and
+    /// square roots; `false` for the kernels with so many live values that the second
+    /// register's spills cost more (measured with examples/batched_calls: the derivatives,
+    /// the regressor, the Jacobians and the dynamics terms; docs/performance.md).
     const PAIRED: bool = true;
     /// The output row at the unchecked-but-valid configuration `c` of `args[0]` (on the
     /// register lanes of the `avx2` and `avx512` levels too, `lanes::F4Avx` and
