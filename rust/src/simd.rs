@@ -7,8 +7,8 @@
 //! |----------|-------|--------------------------------------------------|
 //! | `scalar` | 1     | one sample at a time through the checked f64 path |
 //! | `sse2`   | 4     | [`F4`](crate::lanes::F4) at the compile target's baseline (SSE2 on x86-64; the same portable lanes, e.g. NEON on aarch64, elsewhere) |
-//! | `avx2`   | 4 (8) | four lanes in one AVX register, computed with AVX intrinsics (`lanes::F4Avx`), FMA available to the compiler; two registers side by side for the kernels of [`Pair`](crate::lanes::Pair) (8 samples a step) |
-//! | `avx512` | 8 (16) | eight lanes in one AVX-512 register, computed with AVX-512F/DQ intrinsics (`lanes::F8Avx512`), AVX-512F, DQ, VL; two registers side by side ([`Pair`](crate::lanes::Pair), 16 samples a step) for every kernel but the derivatives, the regressor, the Jacobians and the dynamics terms (at `avx2` too) |
+//! | `avx2`   | 4 (8) | four lanes in one AVX register, computed with AVX intrinsics (`lanes::F4Avx`), FMA available to the compiler; two registers side by side (8 samples a step) for the same kernels as `avx512` |
+//! | `avx512` | 8 (16) | eight lanes in one AVX-512 register, computed with AVX-512F/DQ intrinsics (`lanes::F8Avx512`), AVX-512F, DQ, VL; two registers side by side ([`Pair`](crate::lanes::Pair), 16 samples a step) for every kernel but the derivatives, the regressor, the Jacobians and the dynamics terms (`Kernel::PAIRED`) |
 //!
 //! The default is [`best`]: the widest level the CPU has (`avx2` on the AVX-512 Xeons that
 //! lower their clock for it, see there); the environment variable `ASYMBOT_SIMD` (`scalar`, `sse2`,
