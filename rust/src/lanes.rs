@@ -517,6 +517,8 @@ macro_rules! pair_lanes {
                 <$t>::store(&first[..w], low);
                 <$t>::store(&second[..w], high);
             }
+            // the probe of the default on both halves, then the half type's own test (a
+            // flat_map of the halves into `<$t>::all_finite` cost 28 instructions a sample more)
             #[inline(always)]
             fn all_finite(values: impl IntoIterator<Item = Self>) -> bool {
                 let mut probe = Self::zero();
