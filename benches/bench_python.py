@@ -40,6 +40,13 @@ def median_time(fn, number: int, repeat: int) -> float:
     return float(np.median(timeit.repeat(fn, number=number, repeat=repeat)) / number)
 
 
+def interleaved_ratio(a, b, rounds: int) -> float:
+    """Median over `rounds` of a() / b(), the two timed one after the other in each round: a
+    ratio that a shared machine's drifting load moves far less than one of two medians taken
+    minutes apart."""
+    return float(np.median([a() / b() for _ in range(rounds)]))
+
+
 def machine() -> str:
     model = platform.processor() or "unknown CPU"
     try:
@@ -189,10 +196,20 @@ def main() -> None:
     x_exp = np.random.default_rng(0).uniform(-1.0, 1.0, 100_000)
     t_exp = median_time(lambda: np.exp(x_exp), 20, rep) / x_exp.size
     rows.append(("numpy.exp of float64, N = 1e5 (per element)", t_exp))
+    q, qd, qdd = sim2(1000)
+    exp_ratio = interleaved_ratio(
+        lambda: min(timeit.repeat(lambda: m.inverse_dynamics(q, qd, qdd), number=200, repeat=1)) / 200 / 1000,
+        lambda: min(timeit.repeat(lambda: np.exp(x_exp), number=20, repeat=1)) / 20 / x_exp.size,
+        5 * rep,
+    )
 
-    one = float(in_child(["--child", "batched", "1000000", "lumped", str(rep)], threads=1))
-    two = float(in_child(["--child", "batched", "1000000", "lumped", str(rep)], threads=os.cpu_count()))
+    def child(threads: int) -> float:
+        return float(in_child(["--child", "batched", "1000000", "lumped", str(rep)], threads=threads))
+
+    one, two = child(1), child(os.cpu_count() or 1)
     rows += [("batched lumped N = 1e6, 1 thread", one), (f"batched lumped N = 1e6, {os.cpu_count()} threads", two)]
+    # the two processes alternating, the median of each pair's ratio
+    speed_up = interleaved_ratio(lambda: child(1), lambda: child(os.cpu_count() or 1), rep)
 
     try:
         ident = identification(rep)
@@ -214,7 +231,7 @@ def main() -> None:
     print("|---|---|")
     print(f"| scalar call / numpy.add | {t_scalar / t_add:.2f} |")
     print(f"| batched lumped N = 1e3 (SIMD level {asymbot_rs.simd_level()}) / numpy.exp per element | "
-          f"{batched[(1000, 'lumped')] / t_exp:.1f} |")
+          f"{batched[(1000, 'lumped')] / t_exp:.1f} (alternating, median of {5 * rep} rounds: {exp_ratio:.1f}) |")
     print(f"| distributed / lumped, batched N = 1e6 | {batched[(1_000_000, 'distributed')] / lumped_1e6:.2f} |")
     print(f"| numpy reference / batched core (lumped, N = 1e5 vs 1e6) | {t_ref / lumped_1e6:.1f} |")
     if t_rnea is not None:
@@ -231,7 +248,8 @@ def main() -> None:
               f"{t_rnea_dd / dd_1e6:.0f} |")
         print(f"| one Pinocchio computeRNEADerivatives call / scalar inverse_dynamics_derivatives call | "
               f"{t_rnea_dd / t_scalar_dd:.1f} |")
-    print(f"| parallel speed-up at N = 1e6 (1 thread / all) | {one / two:.2f} |")
+    print(f"| parallel speed-up at N = 1e6 (1 thread / all) | {one / two:.2f} "
+          f"(alternating processes, median of {rep} pairs: {speed_up:.2f}) |")
     if ident:
         print(f"| batched regressor / batched inverse dynamics, distributed, N = 1e5 | "
               f"{ident[2][1] / batched[(100_000, 'distributed')]:.2f} |")
