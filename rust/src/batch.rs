@@ -348,41 +348,26 @@ impl Mechanism {
         on_error: OnError<'_>,
     ) -> Result<usize, BatchError> {
         let one = |i| rows.one(i);
-        // lanes `S` of `L` samples at the instruction set `I`: `at!(S, L, I)` one register of
-        // lanes a step; `at!(S, L, I, paired 2L)` two side by side (`Pair<S>`), the batch's
-        // last rows in one
+        // the driver at `L` rows a step and the instruction set `I`: `at!(@drive L, I, groups)`
+        // with the groups given; `at!(S, L, I)` in lanes `S`, one register a step;
+        // `at!(S, L, I, paired 2L)` two side by side (`Pair<S>`), the batch's last rows in one
         macro_rules! at {
+            (@drive $l:literal, $isa:ty, $groups:expr) => {
+                drive::<NI, W, K, $l, $isa, _, _>(inputs, outs, widths, Some(name), on_error, $groups, one)
+            };
             ($s:ty, $l:literal, $isa:ty) => {
-                drive::<NI, W, K, $l, $isa, _, _>(
-                    inputs,
-                    outs,
-                    widths,
-                    Some(name),
-                    on_error,
-                    InLanes::<R, $s, $isa, $l, W>(rows, PhantomData),
-                    one,
-                )
+                at!(@drive $l, $isa, InLanes::<R, $s, $isa, $l, W>(rows, PhantomData))
             };
             ($s:ty, $l:literal, $isa:ty, paired $l2:literal) => {
-                drive::<NI, W, K, $l2, $isa, _, _>(
-                    inputs,
-                    outs,
-                    widths,
-                    Some(name),
-                    on_error,
-                    (
-                        InLanes::<R, Pair<$s>, $isa, $l2, W>(rows, PhantomData),
-                        InLanes::<R, $s, $isa, $l, W>(rows, PhantomData),
-                    ),
-                    one,
-                )
+                at!(@drive $l2, $isa, (
+                    InLanes::<R, Pair<$s>, $isa, $l2, W>(rows, PhantomData),
+                    InLanes::<R, $s, $isa, $l, W>(rows, PhantomData),
+                ))
             };
         }
         // `R::PAIRED` is a constant: only the arm taken is compiled for a kernel
         match self.simd_level() {
-            Level::Scalar => {
-                drive::<NI, W, K, 1, Baseline, _, _>(inputs, outs, widths, Some(name), on_error, NoGroups, one)
-            }
+            Level::Scalar => at!(@drive 1, Baseline, NoGroups),
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
             Level::Avx2 if R::PAIRED => at!(F4Avx, 4, Avx2, paired 8),
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]

@@ -147,13 +147,15 @@ pub enum Level {
 /// failing), and sin θ_H = s/a5 is.
 #[inline(always)]
 fn configuration_refusals<S: Lane>(p: &Params, tol: f64, x2: S, det_jx: S, s: S) -> [S::Mask; 3] {
-    let (a22, a5, zero) = (p.a2_sq(), p.a5(), S::zero());
-    let det = det_jx.abs();
-    [
-        x2.abs().ge_mask(S::splat(a5)),
-        !(det.ge_mask(S::splat(tol * a22)) & det.gt_mask(zero)),
-        !(s.ge_mask(S::splat(tol * a5)) & s.gt_mask(zero)),
-    ]
+    let (a22, a5) = (p.a2_sq(), p.a5());
+    [x2.abs().ge_mask(S::splat(a5)), below(det_jx.abs(), tol * a22), below(s, tol * a5)]
+}
+
+/// Lane-wise: the magnitude `m` (≥ 0, or NaN) is below `min` or exactly zero (NaN refused
+/// too), the singularity refusals' shared form.
+#[inline(always)]
+fn below<S: Lane>(m: S, min: f64) -> S::Mask {
+    !(m.ge_mask(S::splat(min)) & m.gt_mask(S::zero()))
 }
 
 /// The further checks the dynamics needs: the parallelogram reaches x2 (|x2| < a5), and
@@ -178,9 +180,8 @@ pub(crate) fn check_configuration(p: &Params, tol: f64, x2: f64, det_jx: f64, s:
 /// |J_q33|/(a1 a2) below `tol` (or exactly zero), the left and the right limb.
 #[inline(always)]
 fn arm_refusals<S: Lane>(p: &Params, tol: f64, jq: [S; 2]) -> [S::Mask; 2] {
-    let (min, zero) = (S::splat(tol * (p.a1() * p.a2())), S::zero());
-    let (j2, j3) = (jq[0].abs(), jq[1].abs());
-    [!(j2.ge_mask(min) & j2.gt_mask(zero)), !(j3.ge_mask(min) & j3.gt_mask(zero))]
+    let min = tol * (p.a1() * p.a2());
+    [below(jq[0].abs(), min), below(jq[1].abs(), min)]
 }
 
 /// The checks of `level` on the values they read: the forward kinematics' (`fk`), from
