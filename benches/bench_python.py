@@ -206,10 +206,11 @@ def main() -> None:
     def child(threads: int) -> float:
         return float(in_child(["--child", "batched", "1000000", "lumped", str(rep)], threads=threads))
 
-    one, two = child(1), child(os.cpu_count() or 1)
+    # the two processes alternating: the median of each, and of each pair's ratio
+    pairs = np.array([(child(1), child(os.cpu_count() or 1)) for _ in range(rep)])
+    one, two = np.median(pairs, axis=0)
+    speed_up = float(np.median(pairs[:, 0] / pairs[:, 1]))
     rows += [("batched lumped N = 1e6, 1 thread", one), (f"batched lumped N = 1e6, {os.cpu_count()} threads", two)]
-    # the two processes alternating, the median of each pair's ratio
-    speed_up = interleaved_ratio(lambda: child(1), lambda: child(os.cpu_count() or 1), rep)
 
     try:
         ident = identification(rep)
@@ -249,7 +250,7 @@ def main() -> None:
         print(f"| one Pinocchio computeRNEADerivatives call / scalar inverse_dynamics_derivatives call | "
               f"{t_rnea_dd / t_scalar_dd:.1f} |")
     print(f"| parallel speed-up at N = 1e6 (1 thread / all) | {one / two:.2f} "
-          f"(alternating processes, median of {rep} pairs: {speed_up:.2f}) |")
+          f"(median of the {rep} pairs' ratios: {speed_up:.2f}) |")
     if ident:
         print(f"| batched regressor / batched inverse dynamics, distributed, N = 1e5 | "
               f"{ident[2][1] / batched[(100_000, 'distributed')]:.2f} |")
