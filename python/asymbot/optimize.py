@@ -171,7 +171,8 @@ class _Problem:
         """∂τ/∂c, (N, 3, 3K): entry [n, a, i K + k] = ∂τ_a(t_n)/∂c_ik."""
         if self._dkey != c.tobytes():
             dq, dqd, dqdd = self.mech.inverse_dynamics_derivatives(*self.motion(c), model=self.model)
-            g = sum(d[..., None] * self.phi[j][:, None, None, :] for j, d in enumerate((dq, dqd, dqdd)))
+            terms = [d[..., None] * self.phi[j][:, None, None, :] for j, d in enumerate((dq, dqd, dqdd))]
+            g = terms[0] + terms[1] + terms[2]
             self._dtau_dc = g.reshape(g.shape[0], 3, -1)
             self._dkey = c.tobytes()
             self.derivative_evaluations += 1
