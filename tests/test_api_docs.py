@@ -47,7 +47,7 @@ def test_every_public_callable_has_its_real_signature(name: str, obj) -> None:
 def test_the_signatures_users_reach_for() -> None:
     assert asymbot_rs.Mechanism.__text_signature__ == "(params=None, singular_tol=1e-06)"
     assert str(inspect.signature(asymbot_rs.Mechanism.inverse_kinematics)) == (
-        "(self, /, x, *, branch='out', assembly='working', errors='raise')")
+        "(self, /, x, *, branch='out', assembly='working', errors='raise', out=None)")
     assert str(inspect.signature(asymbot_rs.ComputedTorque)) == "(mechanism, model=None, kp=None, kd=None)"
 
 
@@ -74,4 +74,6 @@ def test_the_api_reference_builds_without_warnings_and_reaches_the_docs_pages(tm
     assert all(f'href="docs/{p}.html"' in home for p in pages)  # the package page links every page
     assert 'href="../docs/conventions.html"' in (out / "asymbot" / "reference.html").read_text(encoding="utf-8")
     core = html.unescape(re.sub(r"<[^>]+>", "", (out / "asymbot_rs.html").read_text(encoding="utf-8")))
-    assert "inverse_kinematics(self, /, x, *, branch='out', assembly='working', errors='raise')" in core
+    # pdoc breaks a long signature into lines
+    assert "inverse_kinematics(self,/,x,*,branch='out',assembly='working',errors='raise',out=None)" in re.sub(
+        r"\s", "", core)

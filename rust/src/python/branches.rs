@@ -14,13 +14,14 @@ impl PyMechanism {
     ///
     /// branches(q, x) gives them at the assembly (q, x), in either mode (−1 in the other
     /// one); (q, x) must satisfy eq. 1.
-    #[pyo3(signature = (q, x = None, *, errors = "raise"))]
+    #[pyo3(signature = (q, x = None, *, errors = "raise", out = None))]
     fn branches<'py>(
         &self,
         py: Python<'py>,
         q: ArrayIn<'py>,
         x: Option<ArrayIn<'py>>,
         errors: &str,
+        out: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let m = self.inner;
         at_q_or_assembly(
@@ -29,6 +30,7 @@ impl PyMechanism {
             x.as_ref(),
             3,
             errors,
+            out.as_ref(),
             |q, o, e| m.branches_batch(q, o, e),
             |a, o, e| m.branches_at_batch(a, o, e),
         )

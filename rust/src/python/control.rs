@@ -122,7 +122,6 @@ impl PyComputedTorque {
     /// tau, (N, 3) each, and the eq. 1 drift (N,) (m²). Every desired q is checked before the
     /// loop starts: one outside the workspace or at a singularity raises, naming its sample.
     #[pyo3(signature = (plant, q_des, qd_des, qdd_des, dt, plant_model = None, q0 = None, qd0 = None))]
-    #[allow(clippy::too_many_arguments)]
     fn track<'py>(
         &self,
         py: Python<'py>,

@@ -5,8 +5,8 @@ use std::borrow::Cow;
 
 use numpy::ndarray::IxDyn;
 use numpy::{
-    AllowTypeChange, PyArray, PyArray1, PyArrayDescrMethods, PyArrayLikeDyn, PyArrayMethods, PyUntypedArray,
-    PyUntypedArrayMethods,
+    AllowTypeChange, BorrowError, PyArray, PyArray1, PyArrayDescrMethods, PyArrayLikeDyn, PyArrayMethods,
+    PyUntypedArray, PyUntypedArrayMethods,
 };
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -269,11 +269,17 @@ pub(crate) fn vec3(name: &str, a: &ArrayIn<'_>) -> PyResult<nalgebra::Vector3<f6
     Ok(nalgebra::Vector3::new(r.data[0], r.data[1], r.data[2]))
 }
 
+/// A float64 array of any shape.
+pub(crate) type F64Array<'py> = Bound<'py, PyArray<f64, IxDyn>>;
+
+/// The shape of an output: `batch`×`tail` (`tail` for a single sample).
+fn dims(batch: Option<usize>, tail: &[usize]) -> Vec<usize> {
+    batch.into_iter().chain(tail.iter().copied()).collect()
+}
+
 /// A new float64 array of shape `batch`×`tail` (or `tail` for a single sample).
-pub(crate) fn output<'py>(py: Python<'py>, batch: Option<usize>, tail: &[usize]) -> Bound<'py, PyArray<f64, IxDyn>> {
-    let mut dims: Vec<usize> = batch.into_iter().collect();
-    dims.extend_from_slice(tail);
-    PyArray::zeros(py, IxDyn(&dims), false)
+pub(crate) fn output<'py>(py: Python<'py>, batch: Option<usize>, tail: &[usize]) -> F64Array<'py> {
+    PyArray::zeros(py, IxDyn(&dims(batch, tail)), false)
 }
 
 /// Runs `f` over the samples of `batch` (None: one (3,) sample, which reports no index) with
@@ -287,8 +293,73 @@ where
     res.map_err(|e| to_pyerr(py, &e.error, batch.map(|_| &e)))
 }
 
+/// The `out=` argument of a batched call of `K` outputs, as numpy's ufuncs take it: None
+/// (new arrays), an array (one output), or a tuple of `K` entries, each an array or None (a
+/// new one). A given array must be float64, C-contiguous, writeable and of exactly the
+/// output's shape (`batch`×`tail`); it is filled in place and returned. Each given array
+/// comes with its name for messages ("out", or "out[k]" in a tuple).
+pub(crate) fn given_outputs<'py, const K: usize>(
+    out: Option<&Bound<'py, PyAny>>,
+    batch: Option<usize>,
+    tails: [&[usize]; K],
+) -> PyResult<[Option<(String, F64Array<'py>)>; K]> {
+    let mut given = [const { None }; K];
+    let Some(out) = out.filter(|o| !o.is_none()) else { return Ok(given) };
+    let entries: Vec<(String, Bound<'py, PyAny>)> = match out.cast::<PyTuple>() {
+        Ok(t) if t.len() == K => t.iter().enumerate().map(|(k, o)| (format!("out[{k}]"), o)).collect(),
+        Ok(t) => {
+            return Err(PyValueError::new_err(format!(
+                "out must be a tuple of {K} array{} (or None), one per output, got {} entries",
+                if K == 1 { "" } else { "s" },
+                t.len()
+            )))
+        }
+        Err(_) if K == 1 => vec![("out".to_owned(), out.clone())],
+        Err(_) => {
+            return Err(PyTypeError::new_err(format!(
+                "out must be a tuple of {K} arrays (or None), one per output, got {}",
+                repr(out)
+            )))
+        }
+    };
+    for (g, ((name, o), tail)) in given.iter_mut().zip(entries.into_iter().zip(tails)) {
+        if o.is_none() {
+            continue;
+        }
+        let array = o
+            .cast::<PyUntypedArray>()
+            .map_err(|_| PyTypeError::new_err(format!("{name} must be a numpy array of float64, got {}", repr(&o))))?;
+        let dims = dims(batch, tail);
+        let fault = if array.shape() != dims.as_slice() {
+            Some(format!("must have shape {}, got {}", shape_text(&dims), shape_text(array.shape())))
+        } else if !array.is_c_contiguous() {
+            Some("must be C-contiguous".to_owned())
+        } else {
+            None
+        };
+        if let Some(fault) = fault {
+            return Err(PyValueError::new_err(format!("{name} {fault}")));
+        }
+        let dtype = array.dtype();
+        let typed = o
+            .cast_into::<PyArray<f64, IxDyn>>()
+            .map_err(|_| PyTypeError::new_err(format!("{name} must have dtype float64, got {dtype}")))?;
+        *g = Some((name, typed));
+    }
+    Ok(given)
+}
+
+/// A shape as Python writes it: (3,), (N, 3).
+fn shape_text(dims: &[usize]) -> String {
+    match dims {
+        [n] => format!("({n},)"),
+        _ => format!("({})", dims.iter().map(usize::to_string).collect::<Vec<_>>().join(", ")),
+    }
+}
+
 /// A batched call of `K` outputs of shapes `batch`×`tails[k]`, filled by `f` (with the GIL
-/// released for long batches). Returns the output (a tuple when K > 1); with
+/// released for long batches), into the arrays of `out` where given (see `given_outputs`)
+/// and new ones elsewhere. Returns the output (a tuple when K > 1); with
 /// `errors=Errors::Mask`, `(output, ok, code)` with the (N,) boolean mask and uint8 codes
 /// (shape () for a single sample).
 pub(crate) fn call<'py, const K: usize, F>(
@@ -296,21 +367,42 @@ pub(crate) fn call<'py, const K: usize, F>(
     batch: Option<usize>,
     tails: [&[usize]; K],
     errors: Errors,
+    out: Option<&Bound<'py, PyAny>>,
     f: F,
 ) -> PyResult<Bound<'py, PyAny>>
 where
     F: FnOnce([&mut [f64]; K], OnError<'_>) -> Result<usize, BatchError> + Send,
 {
-    let outs = tails.map(|t| output(py, batch, t));
-    // the error codes exist only when asked for (a single sample's too, of shape ())
-    let codes = (errors == Errors::Mask).then(|| {
-        let dims: Vec<usize> = batch.into_iter().collect();
-        PyArray::<u8, IxDyn>::zeros(py, IxDyn(&dims), false)
+    let given = given_outputs(out, batch, tails)?;
+    // A given array is borrowed through numpy's borrow checking, which refuses one that
+    // overlaps an input (the inputs hold read borrows until the call returns) or another
+    // output; a new one is not.
+    let mut borrows = [const { None }; K];
+    for (b, g) in borrows.iter_mut().zip(&given) {
+        if let Some((name, g)) = g {
+            *b = Some(g.try_readwrite().map_err(|e| {
+                PyValueError::new_err(match e {
+                    BorrowError::NotWriteable => format!("{name} is read-only"),
+                    _ => format!("{name} shares memory with an input or another output: give a separate array"),
+                })
+            })?);
+        }
+    }
+    let outs: [F64Array<'py>; K] = core::array::from_fn(|k| match &given[k] {
+        Some((_, g)) => g.clone(),
+        None => output(py, batch, tails[k]),
     });
+    // the error codes exist only when asked for (a single sample's too, of shape ())
+    let codes = (errors == Errors::Mask).then(|| PyArray::<u8, IxDyn>::zeros(py, IxDyn(&dims(batch, &[])), false));
     {
-        // SAFETY: the arrays were made above and nothing else refers to them yet, so these
-        // are their only views (which also spares numpy's borrow bookkeeping).
-        let slices = outs.each_ref().map(|o| unsafe { o.as_slice_mut() }.expect("a new array is contiguous"));
+        let mut slots = borrows.iter_mut().zip(&outs).map(|(b, o)| match b {
+            Some(b) => b.as_slice_mut().expect("checked C-contiguous"),
+            // SAFETY: the array was made above and nothing else refers to it yet, so this
+            // is its only view (which also spares numpy's borrow bookkeeping).
+            None => unsafe { o.as_slice_mut() }.expect("a new array is contiguous"),
+        });
+        let slices: [&mut [f64]; K] = core::array::from_fn(|_| slots.next().expect("one slot per output"));
+        // SAFETY: as for the new outputs above
         let code_slice = codes.as_ref().map(|c| unsafe { c.as_slice_mut() }.expect("a new array is contiguous"));
         run(py, batch, move || {
             let on_error = match code_slice {
@@ -338,6 +430,7 @@ pub(crate) fn at_q_or_assembly<'py, Q, A>(
     x: Option<&ArrayIn<'_>>,
     width: usize,
     errors: &str,
+    out: Option<&Bound<'py, PyAny>>,
     at_q: Q,
     at_assembly: A,
 ) -> PyResult<Bound<'py, PyAny>>
@@ -349,11 +442,11 @@ where
     match x {
         None => {
             let q = rows("q", q)?;
-            call(py, q.batch, [&[width]], errors, |[out], e| at_q(&q.data, out, e))
+            call(py, q.batch, [&[width]], errors, out, |[o], e| at_q(&q.data, o, e))
         }
         Some(x) => {
             let [q, x] = rows_alike([("q", q), ("x", x)])?;
-            call(py, q.batch, [&[width]], errors, |[out], e| at_assembly([&q.data, &x.data], out, e))
+            call(py, q.batch, [&[width]], errors, out, |[o], e| at_assembly([&q.data, &x.data], o, e))
         }
     }
 }

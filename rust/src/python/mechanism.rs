@@ -21,7 +21,11 @@ const _: () = assert!(crate::kinematics::DEFAULT_SINGULAR_TOL == 1e-06);
 /// τ = (τ1 N, τ2 N·m, τ3 N·m). Batched calls take `errors="raise"` (the default: the first
 /// bad sample's error, with its index) or `errors="mask"` (NaN rows, and the call returns
 /// `(result, ok, code)` with the boolean mask and the error code of each sample, see
-/// ERROR_CODES).
+/// ERROR_CODES). They also take `out=`: arrays to fill in place and return, as numpy's
+/// ufuncs take it (one array, or a tuple of one array or None per output), each float64,
+/// C-contiguous, writeable, of the result's shape and sharing no memory with an input;
+/// after an error its contents are unspecified. Reusing outputs spares a long batch the
+/// allocation and the zeroing of fresh memory.
 #[pyclass(name = "Mechanism", module = "asymbot_rs", subclass, frozen)]
 pub(crate) struct PyMechanism {
     pub(crate) inner: Mechanism,
@@ -65,7 +69,7 @@ impl PyMechanism {
 
     /// forward_kinematics(q) -> x; forward_kinematics(q, qd, qdd) -> (x, xd, xdd), in the
     /// working mode (det Jx > 0).
-    #[pyo3(signature = (q, qd = None, qdd = None, *, errors = "raise"))]
+    #[pyo3(signature = (q, qd = None, qdd = None, *, errors = "raise", out = None))]
     fn forward_kinematics<'py>(
         &self,
         py: Python<'py>,
@@ -73,16 +77,17 @@ impl PyMechanism {
         qd: Option<ArrayIn<'py>>,
         qdd: Option<ArrayIn<'py>>,
         errors: &str,
+        out: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (m, errors) = (self.inner, parse_errors(errors)?);
         match (qd, qdd) {
             (None, None) => {
                 let q = rows("q", &q)?;
-                call(py, q.batch, [&[3]], errors, |[x], e| m.forward_kinematics_batch(&q.data, x, e))
+                call(py, q.batch, [&[3]], errors, out.as_ref(), |[x], e| m.forward_kinematics_batch(&q.data, x, e))
             }
             (Some(qd), Some(qdd)) => {
                 let [q, qd, qdd] = rows_alike([("q", &q), ("qd", &qd), ("qdd", &qdd)])?;
-                call(py, q.batch, [&[3]; 3], errors, |outs, e| {
+                call(py, q.batch, [&[3]; 3], errors, out.as_ref(), |outs, e| {
                     m.forward_kinematics_motion_batch([&q.data, &qd.data, &qdd.data], outs, e)
                 })
             }
@@ -99,8 +104,8 @@ impl PyMechanism {
     /// assembly="working" refuses an x that these angles assemble only in the other mode
     /// (det Jx < 0: WorkspaceError); "any" returns the angles in either mode.
     #[pyo3(
-        signature = (x, *, branch = None, assembly = "working", errors = "raise"),
-        text_signature = "($self, x, *, branch=\"out\", assembly=\"working\", errors=\"raise\")"
+        signature = (x, *, branch = None, assembly = "working", errors = "raise", out = None),
+        text_signature = "($self, x, *, branch=\"out\", assembly=\"working\", errors=\"raise\", out=None)"
     )]
     fn inverse_kinematics<'py>(
         &self,
@@ -109,6 +114,7 @@ impl PyMechanism {
         branch: Option<Bound<'py, PyAny>>,
         assembly: &str,
         errors: &str,
+        out: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (m, errors) = (self.inner, parse_errors(errors)?);
         let assembly = match assembly {
@@ -118,15 +124,23 @@ impl PyMechanism {
         };
         let x = rows("x", &x)?;
         let branch = parse_branch(branch.as_ref(), x.batch)?;
-        call(py, x.batch, [&[3]], errors, |[q], e| m.inverse_kinematics_on_batch(&x.data, &branch, q, assembly, e))
+        call(py, x.batch, [&[3]], errors, out.as_ref(), |[q], e| {
+            m.inverse_kinematics_on_batch(&x.data, &branch, q, assembly, e)
+        })
     }
 
     /// jacobians(q) -> (Jx, Jq) of eq. 2 (Jx ẋ = Jq q̇), each (3, 3) or (N, 3, 3).
-    #[pyo3(signature = (q, *, errors = "raise"))]
-    fn jacobians<'py>(&self, py: Python<'py>, q: ArrayIn<'py>, errors: &str) -> PyResult<Bound<'py, PyAny>> {
+    #[pyo3(signature = (q, *, errors = "raise", out = None))]
+    fn jacobians<'py>(
+        &self,
+        py: Python<'py>,
+        q: ArrayIn<'py>,
+        errors: &str,
+        out: Option<Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let (m, errors) = (self.inner, parse_errors(errors)?);
         let q = rows("q", &q)?;
-        call(py, q.batch, [&[3, 3]; 2], errors, |[jx, jq], e| m.jacobians_batch(&q.data, jx, jq, e))
+        call(py, q.batch, [&[3, 3]; 2], errors, out.as_ref(), |[jx, jq], e| m.jacobians_batch(&q.data, jx, jq, e))
     }
 
     /// margins(q) -> (4,) or (N, 4): the normalized singularity margins det Jx/a2²
@@ -136,13 +150,14 @@ impl PyMechanism {
     ///
     /// margins(q, x) gives them at the assembly (q, x) instead of the working-mode x of q,
     /// in either mode (det Jx/a2² < 0 in the other one); (q, x) must satisfy eq. 1.
-    #[pyo3(signature = (q, x = None, *, errors = "raise"))]
+    #[pyo3(signature = (q, x = None, *, errors = "raise", out = None))]
     fn margins<'py>(
         &self,
         py: Python<'py>,
         q: ArrayIn<'py>,
         x: Option<ArrayIn<'py>>,
         errors: &str,
+        out: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let m = self.inner;
         at_q_or_assembly(
@@ -151,13 +166,14 @@ impl PyMechanism {
             x.as_ref(),
             4,
             errors,
+            out.as_ref(),
             |q, o, e| m.margins_batch(q, o, e),
             |a, o, e| m.margins_at_batch(a, o, e),
         )
     }
 
     /// inverse_dynamics(q, qd, qdd, model="lumped") -> tau [N, N·m, N·m].
-    #[pyo3(signature = (q, qd, qdd, model = None, *, errors = "raise"))]
+    #[pyo3(signature = (q, qd, qdd, model = None, *, errors = "raise", out = None))]
     fn inverse_dynamics<'py>(
         &self,
         py: Python<'py>,
@@ -166,31 +182,33 @@ impl PyMechanism {
         qdd: ArrayIn<'py>,
         model: Option<Bound<'py, PyAny>>,
         errors: &str,
+        out: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (m, model, errors) = (self.inner, parse_model(model.as_ref(), Model::Lumped)?, parse_errors(errors)?);
         let [q, qd, qdd] = rows_alike([("q", &q), ("qd", &qd), ("qdd", &qdd)])?;
-        call(py, q.batch, [&[3]], errors, |[tau], e| {
+        call(py, q.batch, [&[3]], errors, out.as_ref(), |[tau], e| {
             m.inverse_dynamics_batch(model, [&q.data, &qd.data, &qdd.data], tau, e)
         })
     }
 
     /// mass_matrix(q, model="lumped") -> M, (3, 3) or (N, 3, 3), symmetric positive definite.
-    #[pyo3(signature = (q, model = None, *, errors = "raise"))]
+    #[pyo3(signature = (q, model = None, *, errors = "raise", out = None))]
     fn mass_matrix<'py>(
         &self,
         py: Python<'py>,
         q: ArrayIn<'py>,
         model: Option<Bound<'py, PyAny>>,
         errors: &str,
+        out: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (m, model, errors) = (self.inner, parse_model(model.as_ref(), Model::Lumped)?, parse_errors(errors)?);
         let q = rows("q", &q)?;
-        call(py, q.batch, [&[3, 3]], errors, |[mm], e| m.mass_matrix_batch(model, &q.data, mm, e))
+        call(py, q.batch, [&[3, 3]], errors, out.as_ref(), |[mm], e| m.mass_matrix_batch(model, &q.data, mm, e))
     }
 
     /// bias_forces(q, qd, model="lumped") -> h = tau(q, qd, 0): gravity, Coriolis,
     /// centrifugal and friction terms.
-    #[pyo3(signature = (q, qd, model = None, *, errors = "raise"))]
+    #[pyo3(signature = (q, qd, model = None, *, errors = "raise", out = None))]
     fn bias_forces<'py>(
         &self,
         py: Python<'py>,
@@ -198,29 +216,31 @@ impl PyMechanism {
         qd: ArrayIn<'py>,
         model: Option<Bound<'py, PyAny>>,
         errors: &str,
+        out: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (m, model, errors) = (self.inner, parse_model(model.as_ref(), Model::Lumped)?, parse_errors(errors)?);
         let [q, qd] = rows_alike([("q", &q), ("qd", &qd)])?;
-        call(py, q.batch, [&[3]], errors, |[h], e| m.bias_forces_batch(model, [&q.data, &qd.data], h, e))
+        call(py, q.batch, [&[3]], errors, out.as_ref(), |[h], e| m.bias_forces_batch(model, [&q.data, &qd.data], h, e))
     }
 
     /// gravity_forces(q, model="lumped") -> G = tau(q, 0, 0): the actuator forces that hold
     /// the robot still.
-    #[pyo3(signature = (q, model = None, *, errors = "raise"))]
+    #[pyo3(signature = (q, model = None, *, errors = "raise", out = None))]
     fn gravity_forces<'py>(
         &self,
         py: Python<'py>,
         q: ArrayIn<'py>,
         model: Option<Bound<'py, PyAny>>,
         errors: &str,
+        out: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (m, model, errors) = (self.inner, parse_model(model.as_ref(), Model::Lumped)?, parse_errors(errors)?);
         let q = rows("q", &q)?;
-        call(py, q.batch, [&[3]], errors, |[g], e| m.gravity_forces_batch(model, &q.data, g, e))
+        call(py, q.batch, [&[3]], errors, out.as_ref(), |[g], e| m.gravity_forces_batch(model, &q.data, g, e))
     }
 
     /// forward_dynamics(q, qd, tau, model="lumped") -> qdd = M⁻¹(tau − h).
-    #[pyo3(signature = (q, qd, tau, model = None, *, errors = "raise"))]
+    #[pyo3(signature = (q, qd, tau, model = None, *, errors = "raise", out = None))]
     fn forward_dynamics<'py>(
         &self,
         py: Python<'py>,
@@ -229,10 +249,11 @@ impl PyMechanism {
         tau: ArrayIn<'py>,
         model: Option<Bound<'py, PyAny>>,
         errors: &str,
+        out: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (m, model, errors) = (self.inner, parse_model(model.as_ref(), Model::Lumped)?, parse_errors(errors)?);
         let [q, qd, tau] = rows_alike([("q", &q), ("qd", &qd), ("tau", &tau)])?;
-        call(py, q.batch, [&[3]], errors, |[qdd], e| {
+        call(py, q.batch, [&[3]], errors, out.as_ref(), |[qdd], e| {
             m.forward_dynamics_batch(model, [&q.data, &qd.data, &tau.data], qdd, e)
         })
     }

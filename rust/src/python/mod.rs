@@ -6,6 +6,9 @@
 //! file per class or algorithm, each with its own `#[pymethods]` block (pyo3's
 //! `multiple-pymethods`), so that a new algorithm binds itself in a new file.
 
+// A method's parameters are its Python signature, one per argument and keyword.
+#![allow(clippy::too_many_arguments)]
+
 mod branches;
 mod control;
 mod convert;

@@ -123,7 +123,6 @@ impl PyMechanism {
     /// sin θ_H allowed on the path; `sd_cap` (N,) caps ṡ at each grid point (e.g. an
     /// end-effector speed limit). Errors name the grid point (`index`).
     #[pyo3(signature = (s, x, xp, xpp, pieces, tau_max, *, qd_max = None, qdd_max = None, model = None, margins = None, sd_cap = None))]
-    #[allow(clippy::too_many_arguments)]
     fn time_optimal<'py>(
         &self,
         py: Python<'py>,
@@ -175,7 +174,6 @@ impl PyMechanism {
     /// errors="mask" returns (durations, ok, code): NaN where a copy cannot be planned, and
     /// the code of its error (10, invalid_parameter, for limits too weak there).
     #[pyo3(signature = (s, x, xp, xpp, pieces, offsets, tau_max, *, qd_max = None, qdd_max = None, model = None, margins = None, errors = "raise"))]
-    #[allow(clippy::too_many_arguments)]
     fn time_optimal_durations<'py>(
         &self,
         py: Python<'py>,

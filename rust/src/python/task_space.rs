@@ -10,31 +10,38 @@ use crate::Model;
 #[pymethods]
 impl PyMechanism {
     /// task_jacobian(q) -> J = Jx⁻¹·Jq = ∂x/∂q, (3, 3) or (N, 3, 3): ẋ = J q̇.
-    #[pyo3(signature = (q, *, errors = "raise"))]
-    fn task_jacobian<'py>(&self, py: Python<'py>, q: ArrayIn<'py>, errors: &str) -> PyResult<Bound<'py, PyAny>> {
+    #[pyo3(signature = (q, *, errors = "raise", out = None))]
+    fn task_jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        q: ArrayIn<'py>,
+        errors: &str,
+        out: Option<Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let (m, errors) = (self.inner, parse_errors(errors)?);
         let q = rows("q", &q)?;
-        call(py, q.batch, [&[3, 3]], errors, |[j], e| m.task_jacobian_batch(&q.data, j, e))
+        call(py, q.batch, [&[3, 3]], errors, out.as_ref(), |[j], e| m.task_jacobian_batch(&q.data, j, e))
     }
 
     /// joint_rates(q, xd) -> qd = Jq⁻¹·Jx·xd for the end-effector velocity xd (m/s).
     /// Refuses an arm stretched or folded (SingularityError).
-    #[pyo3(signature = (q, xd, *, errors = "raise"))]
+    #[pyo3(signature = (q, xd, *, errors = "raise", out = None))]
     fn joint_rates<'py>(
         &self,
         py: Python<'py>,
         q: ArrayIn<'py>,
         xd: ArrayIn<'py>,
         errors: &str,
+        out: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (m, errors) = (self.inner, parse_errors(errors)?);
         let [q, xd] = rows_alike([("q", &q), ("xd", &xd)])?;
-        call(py, q.batch, [&[3]], errors, |[qd], e| m.joint_rates_batch([&q.data, &xd.data], qd, e))
+        call(py, q.batch, [&[3]], errors, out.as_ref(), |[qd], e| m.joint_rates_batch([&q.data, &xd.data], qd, e))
     }
 
     /// joint_accelerations(q, qd, xdd) -> qdd for the end-effector acceleration xdd (m/s²)
     /// at (q, qd) (eq. 1 differentiated twice).
-    #[pyo3(signature = (q, qd, xdd, *, errors = "raise"))]
+    #[pyo3(signature = (q, qd, xdd, *, errors = "raise", out = None))]
     fn joint_accelerations<'py>(
         &self,
         py: Python<'py>,
@@ -42,17 +49,18 @@ impl PyMechanism {
         qd: ArrayIn<'py>,
         xdd: ArrayIn<'py>,
         errors: &str,
+        out: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (m, errors) = (self.inner, parse_errors(errors)?);
         let [q, qd, xdd] = rows_alike([("q", &q), ("qd", &qd), ("xdd", &xdd)])?;
-        call(py, q.batch, [&[3]], errors, |[qdd], e| {
+        call(py, q.batch, [&[3]], errors, out.as_ref(), |[qdd], e| {
             m.joint_accelerations_batch([&q.data, &qd.data, &xdd.data], qdd, e)
         })
     }
 
     /// dynamics_terms(q, qd, model="lumped") -> (M, h), tau = M qdd + h, from one kinematics
     /// evaluation.
-    #[pyo3(signature = (q, qd, model = None, *, errors = "raise"))]
+    #[pyo3(signature = (q, qd, model = None, *, errors = "raise", out = None))]
     fn dynamics_terms<'py>(
         &self,
         py: Python<'py>,
@@ -60,10 +68,11 @@ impl PyMechanism {
         qd: ArrayIn<'py>,
         model: Option<Bound<'py, PyAny>>,
         errors: &str,
+        out: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (m, model, errors) = (self.inner, parse_model(model.as_ref(), Model::Lumped)?, parse_errors(errors)?);
         let [q, qd] = rows_alike([("q", &q), ("qd", &qd)])?;
-        call(py, q.batch, [&[3, 3], &[3]], errors, |outs, e| {
+        call(py, q.batch, [&[3, 3], &[3]], errors, out.as_ref(), |outs, e| {
             m.dynamics_terms_batch(model, [&q.data, &qd.data], outs, e)
         })
     }
