@@ -57,11 +57,13 @@ def machine() -> str:
     return f"{model}, {os.cpu_count()} logical cores, {platform.system()}, Python {platform.python_version()}"
 
 
-def child_batched(n: int, model: str, repeat: int) -> float:
-    """Per-sample seconds of one batched call, in this process (run under RAYON_NUM_THREADS)."""
+def child_batched(n: int, model: str, repeat: int, reuse: bool) -> float:
+    """Per-sample seconds of one batched call, in this process (run under RAYON_NUM_THREADS),
+    into a new output array each call or, with `reuse`, into one array given as out=."""
     m = asymbot.Mechanism()
     q, qd, qdd = sim2(n)
-    return median_time(lambda: m.inverse_dynamics(q, qd, qdd, model=model), 1, repeat) / n
+    out = np.empty((n, 3)) if reuse else None
+    return median_time(lambda: m.inverse_dynamics(q, qd, qdd, model=model, out=out), 1, repeat) / n
 
 
 def child_memory(n: int) -> dict:
@@ -123,7 +125,7 @@ def main() -> None:
     if args.child:
         kind, *rest = args.child
         if kind == "batched":
-            print(child_batched(int(rest[0]), rest[1], int(rest[2])))
+            print(child_batched(int(rest[0]), rest[1], int(rest[2]), rest[3] == "out"))
         else:
             print(json.dumps(child_memory(int(rest[0]))))
         return
@@ -197,20 +199,33 @@ def main() -> None:
     t_exp = median_time(lambda: np.exp(x_exp), 20, rep) / x_exp.size
     rows.append(("numpy.exp of float64, N = 1e5 (per element)", t_exp))
     q, qd, qdd = sim2(1000)
-    exp_ratio = interleaved_ratio(
-        lambda: min(timeit.repeat(lambda: m.inverse_dynamics(q, qd, qdd), number=200, repeat=1)) / 200 / 1000,
-        lambda: min(timeit.repeat(lambda: np.exp(x_exp), number=20, repeat=1)) / 20 / x_exp.size,
-        5 * rep,
-    )
+    tau, y_exp = np.empty((1000, 3)), np.empty_like(x_exp)
+    # each call into new arrays, then both into arrays given as out=
+    exp_ratio = {
+        out: interleaved_ratio(
+            lambda: min(timeit.repeat(lambda: m.inverse_dynamics(q, qd, qdd, out=tau if out else None),
+                                      number=200, repeat=1)) / 200 / 1000,
+            lambda: min(timeit.repeat(lambda: np.exp(x_exp, out=y_exp if out else None),
+                                      number=20, repeat=1)) / 20 / x_exp.size,
+            5 * rep,
+        )
+        for out in (False, True)
+    }
 
-    def child(threads: int) -> float:
-        return float(in_child(["--child", "batched", "1000000", "lumped", str(rep)], threads=threads))
+    def child(threads: int, out: bool) -> float:
+        return float(in_child(["--child", "batched", "1000000", "lumped", str(rep), "out" if out else "new"],
+                              threads=threads))
 
-    # the two processes alternating: the median of each, and of each pair's ratio
-    pairs = np.array([(child(1), child(os.cpu_count() or 1)) for _ in range(rep)])
-    one, two = np.median(pairs, axis=0)
-    speed_up = float(np.median(pairs[:, 0] / pairs[:, 1]))
-    rows += [("batched lumped N = 1e6, 1 thread", one), (f"batched lumped N = 1e6, {os.cpu_count()} threads", two)]
+    # the two processes alternating: the median of each, and of each pair's ratio; into a
+    # new output array each call (which the kernel zero-fills page by page) and into out=
+    speed_up = {}
+    for out in (False, True):
+        pairs = np.array([(child(1, out), child(os.cpu_count() or 1, out)) for _ in range(rep)])
+        one, two = np.median(pairs, axis=0)
+        speed_up[out] = (one / two, float(np.median(pairs[:, 0] / pairs[:, 1])))
+        into = "out=" if out else "new output"
+        rows += [(f"batched lumped N = 1e6, {into}, 1 thread", one),
+                 (f"batched lumped N = 1e6, {into}, {os.cpu_count()} threads", two)]
 
     try:
         ident = identification(rep)
@@ -232,7 +247,8 @@ def main() -> None:
     print("|---|---|")
     print(f"| scalar call / numpy.add | {t_scalar / t_add:.2f} |")
     print(f"| batched lumped N = 1e3 (SIMD level {asymbot_rs.simd_level()}) / numpy.exp per element | "
-          f"{batched[(1000, 'lumped')] / t_exp:.1f} (alternating, median of {5 * rep} rounds: {exp_ratio:.1f}) |")
+          f"{batched[(1000, 'lumped')] / t_exp:.1f} (alternating, median of {5 * rep} rounds: new outputs "
+          f"{exp_ratio[False]:.1f}, both into out= {exp_ratio[True]:.1f}) |")
     print(f"| distributed / lumped, batched N = 1e6 | {batched[(1_000_000, 'distributed')] / lumped_1e6:.2f} |")
     print(f"| numpy reference / batched core (lumped, N = 1e5 vs 1e6) | {t_ref / lumped_1e6:.1f} |")
     if t_rnea is not None:
@@ -249,8 +265,9 @@ def main() -> None:
               f"{t_rnea_dd / dd_1e6:.0f} |")
         print(f"| one Pinocchio computeRNEADerivatives call / scalar inverse_dynamics_derivatives call | "
               f"{t_rnea_dd / t_scalar_dd:.1f} |")
-    print(f"| parallel speed-up at N = 1e6 (1 thread / all) | {one / two:.2f} "
-          f"(median of the {rep} pairs' ratios: {speed_up:.2f}) |")
+    for out, into in ((False, "a new output each call"), (True, "into out=")):
+        print(f"| parallel speed-up at N = 1e6 (1 thread / all), {into} | {speed_up[out][0]:.2f} "
+              f"(median of the {rep} pairs' ratios: {speed_up[out][1]:.2f}) |")
     if ident:
         print(f"| batched regressor / batched inverse dynamics, distributed, N = 1e5 | "
               f"{ident[2][1] / batched[(100_000, 'distributed')]:.2f} |")
