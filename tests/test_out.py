@@ -4,6 +4,8 @@ new arrays, and clear errors for arrays that cannot take them."""
 from __future__ import annotations
 
 import inspect
+import threading
+import time
 from collections.abc import Callable
 from typing import Any
 
@@ -141,16 +143,20 @@ def read_only(shape: tuple[int, ...]) -> np.ndarray:
 BAD_OUT: dict[str, tuple[Callable[[], Any], type[Exception], str]] = {
     "short": (lambda: np.empty((N - 1, 3)), ValueError, rf"^out must have shape \({N}, 3\), got \({N - 1}, 3\)$"),
     "flat": (lambda: np.empty(3 * N), ValueError, rf"^out must have shape \({N}, 3\), got \({3 * N},\)$"),
-    "float32": (lambda: np.empty((N, 3), np.float32), TypeError, "^out must have dtype float64, got float32$"),
-    "int": (lambda: np.zeros((N, 3), int), TypeError, "^out must have dtype float64, got int64$"),
-    "big_endian": (lambda: np.empty((N, 3), ">f8"), TypeError, "^out must have dtype float64, got >f8$"),
-    "list": (lambda: [[0.0] * 3] * N, TypeError, "^out must be a numpy array of float64, got"),
+    "float32": (lambda: np.empty((N, 3), np.float32), TypeError, "^out must have dtype float64 .*, got float32$"),
+    "int": (lambda: np.zeros((N, 3), int), TypeError, "^out must have dtype float64 .*, got int64$"),
+    "big_endian": (lambda: np.empty((N, 3), ">f8"), TypeError,
+                   r"^out must have dtype float64 \(native byte order\), got >f8$"),
+    "list": (lambda: [[0.0] * 3] * N, TypeError, "^out must be a numpy array of float64, got list$"),
     "fortran": (lambda: np.empty((N, 3), order="F"), ValueError, "^out must be C-contiguous$"),
     "strided": (lambda: np.empty((N, 6))[:, ::2], ValueError, "^out must be C-contiguous$"),
+    "reversed": (lambda: np.empty((N, 3))[::-1], ValueError, "^out must be C-contiguous$"),
+    "misaligned": (lambda: np.frombuffer(bytearray(8 * 3 * N + 1), offset=1).reshape(N, 3), ValueError,
+                   "^out must be aligned"),
     "read_only": (lambda: read_only((N, 3)), ValueError, "^out is read-only$"),
-    "tuple_of_two": (lambda: (np.empty((N, 3)), None), ValueError, "^out must be a tuple of 1 array .*got 2 entries$"),
+    "tuple_of_two": (lambda: (np.empty((N, 3)), None), ValueError,
+                     r"^out must be an array or a tuple of 1 array \(or None\), one per output, got a tuple of 2$"),
     "the_input": (lambda: Q, ValueError, "^out shares memory with an input or another output"),
-    "a_view_of_an_input": (lambda: QDD[::-1], ValueError, "^out must be C-contiguous$"),
     "an_input_reshaped": (lambda: QD.reshape(N, 3)[:], ValueError, "^out shares memory with an input"),
 }
 
@@ -158,20 +164,75 @@ BAD_OUT: dict[str, tuple[Callable[[], Any], type[Exception], str]] = {
 @pytest.mark.parametrize("bad", BAD_OUT)
 def test_bad_out_is_refused_clearly(bad: str) -> None:
     make, exc, message = BAD_OUT[bad]
-    out = make()
-    before = np.array(out, copy=True) if isinstance(out, np.ndarray) else None
     with pytest.raises(exc, match=message):
-        M.inverse_dynamics(Q, QD, QDD, out=out)
-    if before is not None and out.flags.writeable and not np.shares_memory(out, Q):
-        # refused before anything was written
-        np.testing.assert_array_equal(out, before)
+        M.inverse_dynamics(Q, QD, QDD, out=make())
+
+
+def test_an_out_overlapping_an_input_is_refused_however_it_was_made() -> None:
+    base = np.empty((N + 1, 3))
+    base[:N] = Q
+    with pytest.raises(ValueError, match="^out shares memory with an input"):
+        M.forward_kinematics(base[:N], out=base[1:])  # one base object: rust-numpy's flags
+    # two arrays over one buffer through different base objects: the address ranges
+    buf = bytearray(base.tobytes())
+    q = np.frombuffer(buf, count=3 * N).reshape(N, 3)
+    shifted = np.frombuffer(buf, offset=24, count=3 * N).reshape(N, 3)
+    with pytest.raises(ValueError, match="^out shares memory with an input or another output: give a separate"):
+        M.inverse_dynamics(q, QD, QDD, out=shifted)
+    with pytest.raises(ValueError, match=r"^out\[1\] shares memory with an input or another output"):
+        M.forward_kinematics(Q, QD, QDD, out=(q, shifted, None))
+    # and once refused, the arrays are free again
+    np.testing.assert_array_equal(M.inverse_dynamics(Q, QD, QDD, out=shifted), TAU)
+    np.testing.assert_array_equal(M.forward_kinematics(Q, out=q), X)
+
+
+def test_a_single_sample_is_read_before_it_is_written() -> None:
+    q = Q[3].copy()  # the (3,) fast path copies it first: in place is fine
+    x = M.forward_kinematics(Q[3])
+    assert M.forward_kinematics(q, out=q) is q
+    np.testing.assert_array_equal(q, x)
+
+
+def test_empty_batches_and_single_masked_samples_take_out() -> None:
+    empty = np.empty((0, 3))
+    assert M.inverse_dynamics(empty, empty, empty, out=np.empty((0, 3))).shape == (0, 3)
+    x = np.full(3, 7.25)
+    got, ok, code = M.forward_kinematics([0.29, 0.0, 0.0], errors="mask", out=x)
+    assert got is x and not ok and int(code) == 3 and np.isnan(x).all()
+
+
+def test_an_out_in_use_by_another_thread_is_refused_not_a_panic() -> None:
+    """While one thread's long call writes `tau` with the GIL released, another thread's
+    calls that read or write it get a ValueError (never pyo3's PanicException)."""
+    n = 400_000
+    q, qd, qdd = (np.repeat(a, n // N + 1, axis=0)[:n] for a in (Q, QD, QDD))
+    tau = np.empty((n, 3))
+    done, refused = threading.Event(), []
+    def writer() -> None:
+        deadline = time.monotonic() + 20.0
+        while not refused and time.monotonic() < deadline:
+            M.inverse_dynamics(q, qd, qdd, out=tau)
+        done.set()
+    thread = threading.Thread(target=writer)
+    thread.start()
+    try:
+        while not done.is_set():
+            for call in (lambda: M.forward_kinematics(tau[:10]), lambda: M.gravity_forces(Q[:10], out=tau[:10])):
+                try:
+                    call()
+                except ValueError as e:
+                    refused.append(str(e))
+    finally:
+        thread.join()
+    assert refused, "the writer never overlapped a reader"
+    assert all("another thread" in r for r in refused), refused[:3]
 
 
 def test_bad_out_of_several_outputs_names_the_entry() -> None:
     good = np.empty((N, 3, 3))
-    with pytest.raises(TypeError, match=r"^out must be a tuple of 2 arrays \(or None\), one per output, got array"):
+    with pytest.raises(TypeError, match=r"^out must be a tuple of 2 arrays \(or None\), one per output, got ndarray$"):
         M.jacobians(Q, out=good)  # type: ignore[arg-type]
-    with pytest.raises(ValueError, match="^out must be a tuple of 2 arrays .*got 3 entries$"):
+    with pytest.raises(ValueError, match="^out must be a tuple of 2 arrays .*got a tuple of 3$"):
         M.jacobians(Q, out=(good, None, None))  # type: ignore[arg-type]
     with pytest.raises(ValueError, match=r"^out\[1\] must have shape \(70, 3, 3\), got \(70, 3\)$"):
         M.jacobians(Q, out=(good, np.empty((N, 3))))

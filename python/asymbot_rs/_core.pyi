@@ -10,9 +10,12 @@ exception has an ``index`` attribute. With ``errors="mask"`` a batched call retu
 ``(result, ok, code)`` instead: NaN where a sample failed, the boolean mask ``ok`` and the
 uint8 error code of each sample (``ERROR_CODES``).
 Output arrays: ``out=`` gives arrays to fill in place and return, as numpy's ufuncs take
-it: one array for a call of one output, a tuple with one array (or None: a new one) per
-output otherwise. Each must be float64, C-contiguous, writeable, of exactly the result's
-shape and share no memory with an input; after an error its contents are unspecified.
+it: one array (or a tuple of one) for a call of one output, a tuple with one array (or None:
+a new one) per output otherwise; with ``errors="mask"`` the ``ok`` and ``code`` arrays are
+new. Each must be float64, C-contiguous, aligned, writeable, of exactly the result's shape
+and share no memory with an input of a batch (refused); after an error its contents are
+unspecified. While a long call writes it with the GIL released, other threads must leave it
+alone (calls that get it as an array input or output are refused).
 """
 
 from collections.abc import Mapping, Sequence

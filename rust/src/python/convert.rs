@@ -8,6 +8,7 @@ use numpy::{
     AllowTypeChange, BorrowError, PyArray, PyArray1, PyArrayDescrMethods, PyArrayLikeDyn, PyArrayMethods,
     PyUntypedArray, PyUntypedArrayMethods,
 };
+use numpy::{PyReadonlyArrayDyn, PyReadwriteArray};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyComplex, PyTuple};
@@ -27,29 +28,39 @@ pub(crate) enum ArrayIn<'py> {
     /// A float64 ndarray of shape (3,), read at once: the scalar calls' fast path, which
     /// skips the general conversion and its borrow bookkeeping.
     Vec3([f64; 3]),
-    /// Anything else, viewed (or converted) as float64.
-    Any(PyArrayLikeDyn<'py, f64, AllowTypeChange>),
+    /// Any other float64 ndarray, borrowed for reading until the call returns.
+    Array(PyReadonlyArrayDyn<'py, f64>),
+    /// Anything else, converted to a new float64 array.
+    Converted(PyArrayLikeDyn<'py, f64, AllowTypeChange>),
 }
 
-impl ArrayIn<'_> {
+impl<'py> ArrayIn<'py> {
+    /// The array read, but for the (3,) fast path.
+    fn array(&self) -> Option<&PyReadonlyArrayDyn<'py, f64>> {
+        match self {
+            ArrayIn::Vec3(_) => None,
+            ArrayIn::Array(a) => Some(a),
+            ArrayIn::Converted(a) => Some(&**a),
+        }
+    }
+
     /// The shape of the array.
     pub(crate) fn shape(&self) -> &[usize] {
-        match self {
-            ArrayIn::Vec3(_) => &[3],
-            ArrayIn::Any(a) => a.shape(),
-        }
+        self.array().map_or(&[3], |a| a.shape())
     }
 
     /// The values in row-major order, borrowed when they lie so in memory.
     pub(crate) fn values(&self) -> Cow<'_, [f64]> {
-        match self {
-            ArrayIn::Vec3(v) => Cow::Borrowed(v),
-            // `as_slice` also accepts Fortran order, whose flat order is not row-major
-            ArrayIn::Any(a) => match a.as_slice() {
-                Ok(s) if a.is_c_contiguous() => Cow::Borrowed(s),
-                // Fortran-ordered or strided input: one row-major copy
-                _ => Cow::Owned(a.as_array().iter().copied().collect()),
-            },
+        let a = match self {
+            ArrayIn::Vec3(v) => return Cow::Borrowed(v),
+            ArrayIn::Array(a) => a,
+            ArrayIn::Converted(a) => &**a,
+        };
+        // `as_slice` also accepts Fortran order, whose flat order is not row-major
+        match a.as_slice() {
+            Ok(s) if a.is_c_contiguous() => Cow::Borrowed(s),
+            // Fortran-ordered or strided input: one row-major copy
+            _ => Cow::Owned(a.as_array().iter().copied().collect()),
         }
     }
 }
@@ -66,15 +77,19 @@ impl<'a, 'py> FromPyObject<'a, 'py> for ArrayIn<'py> {
             if a.len() == 3 {
                 let (p, step) = (a.data(), a.strides()[0]);
                 // SAFETY: `a` is a live float64 array of 3 elements `step` bytes apart (any
-                // sign, any alignment: read unaligned), read while the GIL is held; nothing in
-                // this module writes to an input array.
+                // sign, any alignment: read unaligned), read while the GIL is held. Only a
+                // call writing it as its out= with the GIL released, in another thread, could
+                // write it meanwhile, which the documentation of out= rules out (as numpy's
+                // functions do, this path skips the borrow bookkeeping that would refuse it).
                 return Ok(ArrayIn::Vec3(core::array::from_fn(|i| unsafe {
                     p.cast::<u8>().offset(i as isize * step).cast::<f64>().read_unaligned()
                 })));
             }
         }
-        if ob.cast::<PyArray<f64, IxDyn>>().is_ok() {
-            return ob.extract().map(ArrayIn::Any);
+        if let Ok(a) = ob.cast::<PyArray<f64, IxDyn>>() {
+            return a.try_readonly().map(ArrayIn::Array).map_err(|_| {
+                PyValueError::new_err("an input array is being written by a call in another thread (as its out=)")
+            });
         }
         // anything else: its dtype decides, as numpy reads it before any conversion
         let array = match ob.cast::<PyUntypedArray>() {
@@ -85,7 +100,7 @@ impl<'a, 'py> FromPyObject<'a, 'py> for ArrayIn<'py> {
         if dtype.kind() == b'c' {
             return Err(complex_error(&format!("dtype {dtype}")));
         }
-        array.as_any().extract().map(ArrayIn::Any)
+        array.as_any().extract().map(ArrayIn::Converted)
     }
 }
 
@@ -270,7 +285,7 @@ pub(crate) fn vec3(name: &str, a: &ArrayIn<'_>) -> PyResult<nalgebra::Vector3<f6
 }
 
 /// A float64 array of any shape.
-pub(crate) type F64Array<'py> = Bound<'py, PyArray<f64, IxDyn>>;
+type F64Array<'py> = Bound<'py, PyArray<f64, IxDyn>>;
 
 /// The shape of an output: `batch`×`tail` (`tail` for a single sample).
 fn dims(batch: Option<usize>, tail: &[usize]) -> Vec<usize> {
@@ -295,30 +310,30 @@ where
 
 /// The `out=` argument of a batched call of `K` outputs, as numpy's ufuncs take it: None
 /// (new arrays), an array (one output), or a tuple of `K` entries, each an array or None (a
-/// new one). A given array must be float64, C-contiguous, writeable and of exactly the
-/// output's shape (`batch`×`tail`); it is filled in place and returned. Each given array
+/// new one). A given array must be float64, C-contiguous, aligned, writeable and of exactly
+/// the output's shape (`batch`×`tail`); it is filled in place and returned. Each given array
 /// comes with its name for messages ("out", or "out[k]" in a tuple).
-pub(crate) fn given_outputs<'py, const K: usize>(
+fn given_outputs<'py, const K: usize>(
     out: Option<&Bound<'py, PyAny>>,
     batch: Option<usize>,
     tails: [&[usize]; K],
 ) -> PyResult<[Option<(String, F64Array<'py>)>; K]> {
     let mut given = [const { None }; K];
     let Some(out) = out.filter(|o| !o.is_none()) else { return Ok(given) };
+    let expected = if K == 1 { "an array or a tuple of 1 array".to_owned() } else { format!("a tuple of {K} arrays") };
     let entries: Vec<(String, Bound<'py, PyAny>)> = match out.cast::<PyTuple>() {
         Ok(t) if t.len() == K => t.iter().enumerate().map(|(k, o)| (format!("out[{k}]"), o)).collect(),
         Ok(t) => {
             return Err(PyValueError::new_err(format!(
-                "out must be a tuple of {K} array{} (or None), one per output, got {} entries",
-                if K == 1 { "" } else { "s" },
+                "out must be {expected} (or None), one per output, got a tuple of {}",
                 t.len()
             )))
         }
         Err(_) if K == 1 => vec![("out".to_owned(), out.clone())],
         Err(_) => {
             return Err(PyTypeError::new_err(format!(
-                "out must be a tuple of {K} arrays (or None), one per output, got {}",
-                repr(out)
+                "out must be {expected} (or None), one per output, got {}",
+                type_name(out)
             )))
         }
     };
@@ -326,14 +341,16 @@ pub(crate) fn given_outputs<'py, const K: usize>(
         if o.is_none() {
             continue;
         }
-        let array = o
-            .cast::<PyUntypedArray>()
-            .map_err(|_| PyTypeError::new_err(format!("{name} must be a numpy array of float64, got {}", repr(&o))))?;
-        let dims = dims(batch, tail);
-        let fault = if array.shape() != dims.as_slice() {
-            Some(format!("must have shape {}, got {}", shape_text(&dims), shape_text(array.shape())))
+        let array = o.cast::<PyUntypedArray>().map_err(|_| {
+            PyTypeError::new_err(format!("{name} must be a numpy array of float64, got {}", type_name(&o)))
+        })?;
+        let shape = dims(batch, tail);
+        let fault = if array.shape() != shape.as_slice() {
+            Some(format!("must have shape {}, got {}", shape_text(&shape), shape_text(array.shape())))
         } else if !array.is_c_contiguous() {
             Some("must be C-contiguous".to_owned())
+        } else if !array.is_aligned() {
+            Some("must be aligned (its data at a multiple of 8 bytes)".to_owned())
         } else {
             None
         };
@@ -341,12 +358,17 @@ pub(crate) fn given_outputs<'py, const K: usize>(
             return Err(PyValueError::new_err(format!("{name} {fault}")));
         }
         let dtype = array.dtype();
-        let typed = o
-            .cast_into::<PyArray<f64, IxDyn>>()
-            .map_err(|_| PyTypeError::new_err(format!("{name} must have dtype float64, got {dtype}")))?;
+        let typed = o.cast_into::<PyArray<f64, IxDyn>>().map_err(|_| {
+            PyTypeError::new_err(format!("{name} must have dtype float64 (native byte order), got {dtype}"))
+        })?;
         *g = Some((name, typed));
     }
     Ok(given)
+}
+
+/// The name of an object's type, for messages.
+fn type_name(o: &Bound<'_, PyAny>) -> String {
+    o.get_type().name().map_or_else(|_| "?".into(), |n| n.to_string())
 }
 
 /// A shape as Python writes it: (3,), (N, 3).
@@ -357,14 +379,20 @@ fn shape_text(dims: &[usize]) -> String {
     }
 }
 
-/// A batched call of `K` outputs of shapes `batch`×`tails[k]`, filled by `f` (with the GIL
-/// released for long batches), into the arrays of `out` where given (see `given_outputs`)
-/// and new ones elsewhere. Returns the output (a tuple when K > 1); with
-/// `errors=Errors::Mask`, `(output, ok, code)` with the (N,) boolean mask and uint8 codes
-/// (shape () for a single sample).
+/// Whether two slices share memory.
+fn overlap(a: &[f64], b: &[f64]) -> bool {
+    let (a, b) = (a.as_ptr_range(), b.as_ptr_range());
+    a.start < b.end && b.start < a.end
+}
+
+/// A batched call over the rows of `inputs` (all of one batch size) of `K` outputs of
+/// shapes `batch`×`tails[k]`, filled by `f` (with the GIL released for long batches), into
+/// the arrays of `out` where given (see `given_outputs`) and new ones elsewhere. Returns
+/// the output (a tuple when K > 1); with `errors=Errors::Mask`, `(output, ok, code)` with
+/// the (N,) boolean mask and uint8 codes (shape () for a single sample).
 pub(crate) fn call<'py, const K: usize, F>(
     py: Python<'py>,
-    batch: Option<usize>,
+    inputs: &[&Rows<'_>],
     tails: [&[usize]; K],
     errors: Errors,
     out: Option<&Bound<'py, PyAny>>,
@@ -373,20 +401,34 @@ pub(crate) fn call<'py, const K: usize, F>(
 where
     F: FnOnce([&mut [f64]; K], OnError<'_>) -> Result<usize, BatchError> + Send,
 {
+    let batch = inputs[0].batch;
     let given = given_outputs(out, batch, tails)?;
-    // A given array is borrowed through numpy's borrow checking, which refuses one that
-    // overlaps an input (the inputs hold read borrows until the call returns) or another
-    // output; a new one is not.
+    // A given array is borrowed through rust-numpy's borrow flags, which refuse an array
+    // another call in flight reads or writes, and is compared with the inputs' memory and
+    // the other outputs' (the flags miss arrays that wrap one buffer through different
+    // base objects). A new one is not borrowed.
     let mut borrows = [const { None }; K];
-    for (b, g) in borrows.iter_mut().zip(&given) {
-        if let Some((name, g)) = g {
-            *b = Some(g.try_readwrite().map_err(|e| {
-                PyValueError::new_err(match e {
-                    BorrowError::NotWriteable => format!("{name} is read-only"),
-                    _ => format!("{name} shares memory with an input or another output: give a separate array"),
-                })
-            })?);
+    for k in 0..K {
+        let Some((name, g)) = &given[k] else { continue };
+        let b = g.try_readwrite().map_err(|e| {
+            PyValueError::new_err(match e {
+                BorrowError::NotWriteable => format!("{name} is read-only"),
+                _ => format!(
+                    "{name} shares memory with an input or another output, or a call in another thread is using it"
+                ),
+            })
+        })?;
+        let data = b.as_slice().expect("checked C-contiguous and aligned");
+        let clash = inputs.iter().any(|r| overlap(&r.data, data))
+            || borrows[..k].iter().flatten().any(|o: &PyReadwriteArray<'py, f64, IxDyn>| {
+                overlap(o.as_slice().expect("checked C-contiguous and aligned"), data)
+            });
+        if clash {
+            return Err(PyValueError::new_err(format!(
+                "{name} shares memory with an input or another output: give a separate array"
+            )));
         }
+        borrows[k] = Some(b);
     }
     let outs: [F64Array<'py>; K] = core::array::from_fn(|k| match &given[k] {
         Some((_, g)) => g.clone(),
@@ -396,7 +438,7 @@ where
     let codes = (errors == Errors::Mask).then(|| PyArray::<u8, IxDyn>::zeros(py, IxDyn(&dims(batch, &[])), false));
     {
         let mut slots = borrows.iter_mut().zip(&outs).map(|(b, o)| match b {
-            Some(b) => b.as_slice_mut().expect("checked C-contiguous"),
+            Some(b) => b.as_slice_mut().expect("checked C-contiguous and aligned"),
             // SAFETY: the array was made above and nothing else refers to it yet, so this
             // is its only view (which also spares numpy's borrow bookkeeping).
             None => unsafe { o.as_slice_mut() }.expect("a new array is contiguous"),
@@ -442,11 +484,11 @@ where
     match x {
         None => {
             let q = rows("q", q)?;
-            call(py, q.batch, [&[width]], errors, out, |[o], e| at_q(&q.data, o, e))
+            call(py, &[&q], [&[width]], errors, out, |[o], e| at_q(&q.data, o, e))
         }
         Some(x) => {
             let [q, x] = rows_alike([("q", q), ("x", x)])?;
-            call(py, q.batch, [&[width]], errors, out, |[o], e| at_assembly([&q.data, &x.data], o, e))
+            call(py, &[&q, &x], [&[width]], errors, out, |[o], e| at_assembly([&q.data, &x.data], o, e))
         }
     }
 }

@@ -26,7 +26,7 @@ impl PyMechanism {
     ) -> PyResult<Bound<'py, PyAny>> {
         let (m, model, errors) = (self.inner, parse_model(model.as_ref(), Model::Lumped)?, parse_errors(errors)?);
         let [q, qd, qdd] = rows_alike([("q", &q), ("qd", &qd), ("qdd", &qdd)])?;
-        call(py, q.batch, [&[3, 3]; 3], errors, out.as_ref(), |outs, e| {
+        call(py, &[&q, &qd, &qdd], [&[3, 3]; 3], errors, out.as_ref(), |outs, e| {
             m.inverse_dynamics_derivatives_batch(model, [&q.data, &qd.data, &qdd.data], outs, e)
         })
     }
@@ -47,7 +47,7 @@ impl PyMechanism {
     ) -> PyResult<Bound<'py, PyAny>> {
         let (m, model, errors) = (self.inner, parse_model(model.as_ref(), Model::Lumped)?, parse_errors(errors)?);
         let [q, qd, tau] = rows_alike([("q", &q), ("qd", &qd), ("tau", &tau)])?;
-        call(py, q.batch, [&[3, 3]; 3], errors, out.as_ref(), |outs, e| {
+        call(py, &[&q, &qd, &tau], [&[3, 3]; 3], errors, out.as_ref(), |outs, e| {
             m.forward_dynamics_derivatives_batch(model, [&q.data, &qd.data, &tau.data], outs, e)
         })
     }
@@ -68,7 +68,7 @@ impl PyMechanism {
     ) -> PyResult<Bound<'py, PyAny>> {
         let (m, errors) = (self.inner, parse_errors(errors)?);
         let [q, qd, qdd] = rows_alike([("q", &q), ("qd", &qd), ("qdd", &qdd)])?;
-        call(py, q.batch, [&[3, 3]; 6], errors, out.as_ref(), |outs, e| {
+        call(py, &[&q, &qd, &qdd], [&[3, 3]; 6], errors, out.as_ref(), |outs, e| {
             m.kinematics_derivatives_batch([&q.data, &qd.data, &qdd.data], outs, e)
         })
     }

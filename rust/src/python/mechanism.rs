@@ -23,9 +23,10 @@ const _: () = assert!(crate::kinematics::DEFAULT_SINGULAR_TOL == 1e-06);
 /// `(result, ok, code)` with the boolean mask and the error code of each sample, see
 /// ERROR_CODES). They also take `out=`: arrays to fill in place and return, as numpy's
 /// ufuncs take it (one array, or a tuple of one array or None per output), each float64,
-/// C-contiguous, writeable, of the result's shape and sharing no memory with an input;
-/// after an error its contents are unspecified. Reusing outputs spares a long batch the
-/// allocation and the zeroing of fresh memory.
+/// C-contiguous, aligned, writeable, of the result's shape and sharing no memory with an
+/// input of a batch; after an error its contents are unspecified, and while a long call
+/// writes it (the GIL released) other threads must leave it alone. Reusing outputs spares
+/// a long batch the allocation and the zeroing of fresh memory.
 #[pyclass(name = "Mechanism", module = "asymbot_rs", subclass, frozen)]
 pub(crate) struct PyMechanism {
     pub(crate) inner: Mechanism,
@@ -83,11 +84,11 @@ impl PyMechanism {
         match (qd, qdd) {
             (None, None) => {
                 let q = rows("q", &q)?;
-                call(py, q.batch, [&[3]], errors, out.as_ref(), |[x], e| m.forward_kinematics_batch(&q.data, x, e))
+                call(py, &[&q], [&[3]], errors, out.as_ref(), |[x], e| m.forward_kinematics_batch(&q.data, x, e))
             }
             (Some(qd), Some(qdd)) => {
                 let [q, qd, qdd] = rows_alike([("q", &q), ("qd", &qd), ("qdd", &qdd)])?;
-                call(py, q.batch, [&[3]; 3], errors, out.as_ref(), |outs, e| {
+                call(py, &[&q, &qd, &qdd], [&[3]; 3], errors, out.as_ref(), |outs, e| {
                     m.forward_kinematics_motion_batch([&q.data, &qd.data, &qdd.data], outs, e)
                 })
             }
@@ -124,7 +125,7 @@ impl PyMechanism {
         };
         let x = rows("x", &x)?;
         let branch = parse_branch(branch.as_ref(), x.batch)?;
-        call(py, x.batch, [&[3]], errors, out.as_ref(), |[q], e| {
+        call(py, &[&x], [&[3]], errors, out.as_ref(), |[q], e| {
             m.inverse_kinematics_on_batch(&x.data, &branch, q, assembly, e)
         })
     }
@@ -140,7 +141,7 @@ impl PyMechanism {
     ) -> PyResult<Bound<'py, PyAny>> {
         let (m, errors) = (self.inner, parse_errors(errors)?);
         let q = rows("q", &q)?;
-        call(py, q.batch, [&[3, 3]; 2], errors, out.as_ref(), |[jx, jq], e| m.jacobians_batch(&q.data, jx, jq, e))
+        call(py, &[&q], [&[3, 3]; 2], errors, out.as_ref(), |[jx, jq], e| m.jacobians_batch(&q.data, jx, jq, e))
     }
 
     /// margins(q) -> (4,) or (N, 4): the normalized singularity margins det Jx/a2²
@@ -186,7 +187,7 @@ impl PyMechanism {
     ) -> PyResult<Bound<'py, PyAny>> {
         let (m, model, errors) = (self.inner, parse_model(model.as_ref(), Model::Lumped)?, parse_errors(errors)?);
         let [q, qd, qdd] = rows_alike([("q", &q), ("qd", &qd), ("qdd", &qdd)])?;
-        call(py, q.batch, [&[3]], errors, out.as_ref(), |[tau], e| {
+        call(py, &[&q, &qd, &qdd], [&[3]], errors, out.as_ref(), |[tau], e| {
             m.inverse_dynamics_batch(model, [&q.data, &qd.data, &qdd.data], tau, e)
         })
     }
@@ -203,7 +204,7 @@ impl PyMechanism {
     ) -> PyResult<Bound<'py, PyAny>> {
         let (m, model, errors) = (self.inner, parse_model(model.as_ref(), Model::Lumped)?, parse_errors(errors)?);
         let q = rows("q", &q)?;
-        call(py, q.batch, [&[3, 3]], errors, out.as_ref(), |[mm], e| m.mass_matrix_batch(model, &q.data, mm, e))
+        call(py, &[&q], [&[3, 3]], errors, out.as_ref(), |[mm], e| m.mass_matrix_batch(model, &q.data, mm, e))
     }
 
     /// bias_forces(q, qd, model="lumped") -> h = tau(q, qd, 0): gravity, Coriolis,
@@ -220,7 +221,9 @@ impl PyMechanism {
     ) -> PyResult<Bound<'py, PyAny>> {
         let (m, model, errors) = (self.inner, parse_model(model.as_ref(), Model::Lumped)?, parse_errors(errors)?);
         let [q, qd] = rows_alike([("q", &q), ("qd", &qd)])?;
-        call(py, q.batch, [&[3]], errors, out.as_ref(), |[h], e| m.bias_forces_batch(model, [&q.data, &qd.data], h, e))
+        call(py, &[&q, &qd], [&[3]], errors, out.as_ref(), |[h], e| {
+            m.bias_forces_batch(model, [&q.data, &qd.data], h, e)
+        })
     }
 
     /// gravity_forces(q, model="lumped") -> G = tau(q, 0, 0): the actuator forces that hold
@@ -236,7 +239,7 @@ impl PyMechanism {
     ) -> PyResult<Bound<'py, PyAny>> {
         let (m, model, errors) = (self.inner, parse_model(model.as_ref(), Model::Lumped)?, parse_errors(errors)?);
         let q = rows("q", &q)?;
-        call(py, q.batch, [&[3]], errors, out.as_ref(), |[g], e| m.gravity_forces_batch(model, &q.data, g, e))
+        call(py, &[&q], [&[3]], errors, out.as_ref(), |[g], e| m.gravity_forces_batch(model, &q.data, g, e))
     }
 
     /// forward_dynamics(q, qd, tau, model="lumped") -> qdd = M⁻¹(tau − h).
@@ -253,7 +256,7 @@ impl PyMechanism {
     ) -> PyResult<Bound<'py, PyAny>> {
         let (m, model, errors) = (self.inner, parse_model(model.as_ref(), Model::Lumped)?, parse_errors(errors)?);
         let [q, qd, tau] = rows_alike([("q", &q), ("qd", &qd), ("tau", &tau)])?;
-        call(py, q.batch, [&[3]], errors, out.as_ref(), |[qdd], e| {
+        call(py, &[&q, &qd, &tau], [&[3]], errors, out.as_ref(), |[qdd], e| {
             m.forward_dynamics_batch(model, [&q.data, &qd.data, &tau.data], qdd, e)
         })
     }

@@ -25,7 +25,7 @@ impl PyMechanism {
     ) -> PyResult<Bound<'py, PyAny>> {
         let (m, model, errors) = (self.inner, parse_model(model.as_ref(), Model::Lumped)?, parse_errors(errors)?);
         let [q, qd, qdd] = rows_alike([("q", &q), ("qd", &qd), ("qdd", &qdd)])?;
-        call(py, q.batch, [&[3, P]], errors, out.as_ref(), |[y], e| {
+        call(py, &[&q, &qd, &qdd], [&[3, P]], errors, out.as_ref(), |[y], e| {
             m.regressor_batch(model, [&q.data, &qd.data, &qdd.data], y, e)
         })
     }

@@ -20,7 +20,7 @@ impl PyMechanism {
     ) -> PyResult<Bound<'py, PyAny>> {
         let (m, errors) = (self.inner, parse_errors(errors)?);
         let q = rows("q", &q)?;
-        call(py, q.batch, [&[3, 3]], errors, out.as_ref(), |[j], e| m.task_jacobian_batch(&q.data, j, e))
+        call(py, &[&q], [&[3, 3]], errors, out.as_ref(), |[j], e| m.task_jacobian_batch(&q.data, j, e))
     }
 
     /// joint_rates(q, xd) -> qd = Jq⁻¹·Jx·xd for the end-effector velocity xd (m/s).
@@ -36,7 +36,7 @@ impl PyMechanism {
     ) -> PyResult<Bound<'py, PyAny>> {
         let (m, errors) = (self.inner, parse_errors(errors)?);
         let [q, xd] = rows_alike([("q", &q), ("xd", &xd)])?;
-        call(py, q.batch, [&[3]], errors, out.as_ref(), |[qd], e| m.joint_rates_batch([&q.data, &xd.data], qd, e))
+        call(py, &[&q, &xd], [&[3]], errors, out.as_ref(), |[qd], e| m.joint_rates_batch([&q.data, &xd.data], qd, e))
     }
 
     /// joint_accelerations(q, qd, xdd) -> qdd for the end-effector acceleration xdd (m/s²)
@@ -53,7 +53,7 @@ impl PyMechanism {
     ) -> PyResult<Bound<'py, PyAny>> {
         let (m, errors) = (self.inner, parse_errors(errors)?);
         let [q, qd, xdd] = rows_alike([("q", &q), ("qd", &qd), ("xdd", &xdd)])?;
-        call(py, q.batch, [&[3]], errors, out.as_ref(), |[qdd], e| {
+        call(py, &[&q, &qd, &xdd], [&[3]], errors, out.as_ref(), |[qdd], e| {
             m.joint_accelerations_batch([&q.data, &qd.data, &xdd.data], qdd, e)
         })
     }
@@ -72,7 +72,7 @@ impl PyMechanism {
     ) -> PyResult<Bound<'py, PyAny>> {
         let (m, model, errors) = (self.inner, parse_model(model.as_ref(), Model::Lumped)?, parse_errors(errors)?);
         let [q, qd] = rows_alike([("q", &q), ("qd", &qd)])?;
-        call(py, q.batch, [&[3, 3], &[3]], errors, out.as_ref(), |outs, e| {
+        call(py, &[&q, &qd], [&[3, 3], &[3]], errors, out.as_ref(), |outs, e| {
             m.dynamics_terms_batch(model, [&q.data, &qd.data], outs, e)
         })
     }
