@@ -217,7 +217,7 @@ def main() -> None:
                               threads=threads))
 
     # the two processes alternating: the median of each, and of each pair's ratio; into a
-    # new output array each call (which the kernel zero-fills page by page) and into out=
+    # new output array each call (which the operating system zero-fills page by page) and into out=
     speed_up = {}
     for out in (False, True):
         pairs = np.array([(child(1, out), child(os.cpu_count() or 1, out)) for _ in range(rep)])
