@@ -8,8 +8,8 @@
 //!
 //! Layers: [`params`] (physics only) → [`kinematics`] → [`dynamics`] (one file per
 //! algorithm, generic over the [`lanes`] types) → [`Mechanism`] (checked calls on one
-//! sample) → [`batch`] (the same kernels over N samples, four at a time) → the Python
-//! bindings (feature `python`). Without the `std` feature the crate is `#![no_std]`.
+//! sample) → [`batch`] (the same kernels over N samples, four at a time) → the bindings
+//! (member crates: `rust/py`, the Python extension). Without the `std` feature the crate is `#![no_std]`.
 //!
 //! ```
 //! use asymbot::{Mechanism, Model, Params};
@@ -35,8 +35,6 @@ pub mod paper;
 pub mod params;
 #[cfg(feature = "std")]
 pub mod plan;
-#[cfg(feature = "python")]
-mod python;
 pub mod simd;
 pub mod trig;
 

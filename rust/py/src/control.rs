@@ -8,15 +8,15 @@ use pyo3::types::PyTuple;
 
 use super::convert::{check_dt, core_err, output, parse_model, rows_alike, run, vec3, ArrayIn, Real, Rows};
 use super::mechanism::PyMechanism;
-use crate::control::{self, ComputedTorque, PlantState};
-use crate::Model;
+use asymbot::control::{self, ComputedTorque, PlantState};
+use asymbot::Model;
 
 /// Gains: one value for every joint, or a (3,) array.
-fn gains(name: &str, g: &Bound<'_, PyAny>) -> PyResult<nalgebra::Vector3<f64>> {
+fn gains(name: &str, g: &Bound<'_, PyAny>) -> PyResult<asymbot::nalgebra::Vector3<f64>> {
     let a = g.extract::<ArrayIn<'_>>()?;
     if a.shape().is_empty() {
         let v = a.values()[0];
-        return Ok(nalgebra::Vector3::repeat(v));
+        return Ok(asymbot::nalgebra::Vector3::repeat(v));
     }
     vec3(name, &a)
 }
@@ -139,11 +139,11 @@ impl PyComputedTorque {
         let n = qr.batch.ok_or_else(|| PyValueError::new_err("q_des must have shape (N, 3)"))?;
         let dt = dt.0;
         check_dt(py, dt)?;
-        let first = |r: &Rows<'_>, name: &str| -> PyResult<nalgebra::Vector3<f64>> {
+        let first = |r: &Rows<'_>, name: &str| -> PyResult<asymbot::nalgebra::Vector3<f64>> {
             if r.data.len() < 3 {
                 return Err(PyValueError::new_err(format!("the reference is empty: give {name}")));
             }
-            Ok(nalgebra::Vector3::new(r.data[0], r.data[1], r.data[2]))
+            Ok(asymbot::nalgebra::Vector3::new(r.data[0], r.data[1], r.data[2]))
         };
         let q0 = match q0 {
             Some(a) => vec3("q0", &a)?,

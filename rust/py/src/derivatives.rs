@@ -5,7 +5,7 @@ use pyo3::prelude::*;
 
 use super::convert::{call, parse_errors, parse_model, rows_alike, ArrayIn};
 use super::mechanism::PyMechanism;
-use crate::Model;
+use asymbot::Model;
 
 #[pymethods]
 impl PyMechanism {

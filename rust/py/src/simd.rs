@@ -1,8 +1,8 @@
-//! The SIMD level of the batched calls (`crate::simd`), for tests and benchmarks.
+//! The SIMD level of the batched calls (`asymbot::simd`), for tests and benchmarks.
 
 use pyo3::prelude::*;
 
-use crate::simd::{self, Level};
+use asymbot::simd::{self, Level};
 
 /// The SIMD level the batched calls use: "scalar", "sse2", "avx2" or "avx512" (by default
 /// the widest the CPU has, "avx2" on AVX-512 CPUs without VBMI2; ASYMBOT_SIMD forces one).

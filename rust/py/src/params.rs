@@ -8,8 +8,8 @@ use pyo3::types::{PyBool, PyDict, PyMapping};
 
 use super::convert::{core_err, is_complex, repr};
 use super::ParameterError;
-use crate::params::{RawParams, FIELD_NAMES, ROD_INERTIAS};
-use crate::Params;
+use asymbot::params::{RawParams, FIELD_NAMES, ROD_INERTIAS};
+use asymbot::Params;
 
 fn real(name: &str, v: &Bound<'_, PyAny>) -> PyResult<f64> {
     if v.is_instance_of::<PyBool>() || is_complex(v) {

@@ -1,4 +1,4 @@
-//! Python bindings (`asymbot_rs._core`), behind the `python` feature. This layer converts,
+//! Python bindings of asymbot (`asymbot_rs._core`), a crate of their own that maturin builds. This layer converts,
 //! checks shapes, releases the GIL and calls the core; it holds no mathematics. The module
 //! stands on its own: it owns its exceptions and never imports the `asymbot` package.
 //!
@@ -26,9 +26,9 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::error::ErrorCode;
-use crate::params::{FIELD_NAMES, PI_NAMES};
-use crate::Model;
+use asymbot::error::ErrorCode;
+use asymbot::params::{FIELD_NAMES, PI_NAMES};
+use asymbot::Model;
 
 create_exception!(
     asymbot_rs,
@@ -78,7 +78,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("FIELD_NAMES", FIELD_NAMES.to_vec())?;
     m.add("PI_NAMES", PI_NAMES.to_vec())?;
     m.add("MODELS", pyo3::types::PyTuple::new(py, Model::ALL.map(Model::name))?)?;
-    m.add("DEFAULT_SINGULAR_TOL", crate::kinematics::DEFAULT_SINGULAR_TOL)?;
+    m.add("DEFAULT_SINGULAR_TOL", asymbot::kinematics::DEFAULT_SINGULAR_TOL)?;
     let codes = PyDict::new(py);
     for c in ErrorCode::ALL {
         codes.set_item(c as u8, c.name())?;

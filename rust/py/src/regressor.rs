@@ -4,8 +4,8 @@ use pyo3::prelude::*;
 
 use super::convert::{call, parse_errors, parse_model, rows_alike, ArrayIn};
 use super::mechanism::PyMechanism;
-use crate::params::P;
-use crate::Model;
+use asymbot::params::P;
+use asymbot::Model;
 
 #[pymethods]
 impl PyMechanism {

@@ -10,10 +10,10 @@ use super::convert::{
     vec3, ArrayIn, Real,
 };
 use super::params::{params_from, to_dict};
-use crate::control::{self, PlantState};
-use crate::{Assembly, Mechanism, Model};
+use asymbot::control::{self, PlantState};
+use asymbot::{Assembly, Mechanism, Model};
 
-const _: () = assert!(crate::kinematics::DEFAULT_SINGULAR_TOL == 1e-06);
+const _: () = assert!(asymbot::kinematics::DEFAULT_SINGULAR_TOL == 1e-06);
 
 /// The mechanism with its parameters. Every method takes one sample of shape (3,) or a
 /// batch of shape (N, 3) (any memory order; lists, ints and float32 are converted) and

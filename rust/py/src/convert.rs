@@ -14,9 +14,9 @@ use pyo3::prelude::*;
 use pyo3::types::{PyComplex, PyTuple};
 
 use super::{AsymbotError, ParameterError, SingularityError, WorkspaceError};
-use crate::batch::OnError;
-use crate::error::{BatchError, Error};
-use crate::{Branch, Elbow, Model};
+use asymbot::batch::OnError;
+use asymbot::error::{BatchError, Error};
+use asymbot::{Branch, Elbow, Model};
 
 /// Batches at least this long are computed with the GIL released.
 const RELEASE_GIL_FROM: usize = 64;
@@ -235,7 +235,7 @@ pub(crate) fn parse_branch(branch: Option<&Bound<'_, PyAny>>, batch: Option<usiz
 
 /// A time step must be finite and > 0.
 pub(crate) fn check_dt(py: Python<'_>, dt: f64) -> PyResult<()> {
-    crate::control::check_dt(dt).map_err(core_err(py))
+    asymbot::control::check_dt(dt).map_err(core_err(py))
 }
 
 /// Input rows: one sample of shape (3,) or a batch of shape (N, 3).
@@ -276,12 +276,12 @@ pub(crate) fn rows_alike<'a, const N: usize>(named: [(&str, &'a ArrayIn<'_>); N]
 }
 
 /// One sample of shape (3,).
-pub(crate) fn vec3(name: &str, a: &ArrayIn<'_>) -> PyResult<nalgebra::Vector3<f64>> {
+pub(crate) fn vec3(name: &str, a: &ArrayIn<'_>) -> PyResult<asymbot::nalgebra::Vector3<f64>> {
     let r = rows(name, a)?;
     if r.batch.is_some() {
         return Err(PyValueError::new_err(format!("{name} must have shape (3,)")));
     }
-    Ok(nalgebra::Vector3::new(r.data[0], r.data[1], r.data[2]))
+    Ok(asymbot::nalgebra::Vector3::new(r.data[0], r.data[1], r.data[2]))
 }
 
 /// A float64 array of any shape.

@@ -1,4 +1,4 @@
-//! Time-optimal path parameterisation (`crate::plan`) as methods of `asymbot_rs.Mechanism`:
+//! Time-optimal path parameterisation (`asymbot::plan`) as methods of `asymbot_rs.Mechanism`:
 //! one path with its profile, or the durations of many translated copies of it.
 
 use numpy::{PyArray1, PyArrayMethods};
@@ -9,9 +9,9 @@ use pyo3::types::PyTuple;
 use super::convert::{exception, output, parse_errors, parse_model, rows, vec3, ArrayIn, Errors};
 use super::mechanism::PyMechanism;
 use super::ParameterError;
-use crate::batch::OnError;
-use crate::plan::{self, Limits, MarginLimits, PlanBatchError, PlanError, Planner, TaskPath};
-use crate::Model;
+use asymbot::batch::OnError;
+use asymbot::plan::{self, Limits, MarginLimits, PlanBatchError, PlanError, Planner, TaskPath};
+use asymbot::Model;
 
 /// The exception of a planning error; `index` is the grid point at fault, or in a batch the
 /// path (`batch`).
@@ -141,8 +141,9 @@ impl PyMechanism {
         let mut p = planner(py, self, &tau_max, qd_max.as_ref(), qdd_max.as_ref(), model.as_ref(), margins)?;
         let path = PathIn::new(&s, &x, &xp, &xpp, pieces, sd_cap.as_ref())?;
         let n = path.s.len();
-        let duration =
-            py.detach(|| p.plan(&path.path(), &nalgebra::Vector3::zeros())).map_err(|e| plan_err(py, &e, None))?;
+        let duration = py
+            .detach(|| p.plan(&path.path(), &asymbot::nalgebra::Vector3::zeros()))
+            .map_err(|e| plan_err(py, &e, None))?;
         let prof = p.profile();
         let arrays = [prof.t, prof.sd, prof.sdd, prof.sd_max, prof.usage].map(|v| {
             let a = output(py, Some(n), &[]);

@@ -10,7 +10,7 @@ use pyo3::types::PyTuple;
 
 use super::control::PyComputedTorque;
 use super::mechanism::PyMechanism;
-use crate::Mechanism;
+use asymbot::Mechanism;
 
 /// A hash of the values, equal for values that compare equal (−0.0 and 0.0 alike).
 fn hash_values(values: impl IntoIterator<Item = f64>) -> u64 {
@@ -64,8 +64,8 @@ impl PyComputedTorque {
     fn __hash__(&self) -> u64 {
         let c = &self.inner;
         let model = match c.model {
-            crate::Model::Lumped => 0.0,
-            crate::Model::Distributed => 1.0,
+            asymbot::Model::Lumped => 0.0,
+            asymbot::Model::Distributed => 1.0,
         };
         hash_values(mechanism_values(&c.mechanism).chain([model]).chain(c.kp.iter().chain(c.kd.iter()).copied()))
     }
