@@ -170,11 +170,16 @@ class Params:
         lengths through :meth:`replace` (:meth:`as_dict` fixes them at their values)."""
         return {f: None if f in self._defaulted else getattr(self, f) for f in self.field_names()}
 
-    def to_toml(self, path: str | os.PathLike[str] | None = None) -> str:
+    def to_toml(self, path: str | os.PathLike[str] | None = None, *, notes: Mapping[str, str] | None = None) -> str:
         """This ``Params`` as a commented TOML file (every field with its unit; SI units),
         written to ``path`` when given, and returned. The inertias that follow their bars are
         commented out, with their current value: :meth:`from_toml` reads the file back equal
-        to this ``Params``, and uncommenting one fixes it."""
+        to this ``Params``, and uncommenting one fixes it. ``notes``: a comment line to put
+        above a field (field -> text)."""
+        notes = dict(notes or {})
+        unknown = set(notes) - set(self.field_names())
+        if unknown:
+            raise ParameterError(f"notes for unknown field(s) {sorted(unknown)}")
         width = max(len(f) for f in self.field_names())
         lines = [
             "# asymbot parameters: SI units; x3 points down, gravity along +x3 (docs/conventions.md).",
@@ -186,6 +191,8 @@ class Params:
                 lines.append("# commented out: a uniform slender rod m a^2 / 12 that follows its bar's mass and length")
             for f in names:
                 unit, doc = FIELD_DOCS[f]
+                if f in notes:
+                    lines.append(f"# {notes[f]}")
                 prefix = "# " if f in self._defaulted else ""
                 lines.append(f"{prefix}{f:<{width}} = {getattr(self, f)!r}  # {unit}: {doc}")
         text = "\n".join(lines) + "\n"
