@@ -315,7 +315,9 @@ def design_workspaces(task, designs: dict[str, Params], n: int = 181) -> Figure:
 def design_pareto(table, front, x: str, y: str, reference: dict[str, Any] | None = None) -> Figure:
     """A design sweep's table in the plane of the metrics ``x`` and ``y``: infeasible designs
     grey, feasible blue, the Pareto front ``front`` (rows of the table) red; ``reference`` (a dict
-    of the same metrics, e.g. Table 1's) a black star."""
+    of the same metrics, e.g. Table 1's) a black star. The axes are labelled with the columns'
+    labels and units (:data:`asymbot.design.metrics.COLUMNS`)."""
+    from .design.metrics import label
     fig, ax = _figure(1, 1, (6.5, 4.8))
     a = ax[0, 0]
     feas = table["feasible"].to_numpy(dtype=bool)
@@ -331,8 +333,8 @@ def design_pareto(table, front, x: str, y: str, reference: dict[str, Any] | None
     a.plot(front[x], front[y], "o-", color="C3", ms=4, lw=1.2, label=f"Pareto front ({len(front)})")
     if reference is not None:
         a.plot([reference[x]], [reference[y]], "k*", ms=12, label="reference (Table 1)")
-    a.set_xlabel(x)
-    a.set_ylabel(y)
+    a.set_xlabel(label(x))
+    a.set_ylabel(label(y))
     a.legend(fontsize=8)
     a.grid(alpha=0.3)
     return fig

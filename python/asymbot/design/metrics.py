@@ -29,11 +29,13 @@ from typing import Any
 import numpy as np
 
 from ..errors import ParameterError
+from ..limits import ACTUATORS
 from ..mechanism import Mechanism
-from ..params import Params
+from ..params import FIELD_DOCS, Params
 from .task import VARIABLES, Task
 
 __all__ = [
+    "COLUMNS",
     "CONSTRAINTS",
     "Metric",
     "assemble",
@@ -44,6 +46,7 @@ __all__ = [
     "evaluate_params",
     "inside_margins",
     "inverse_condition",
+    "label",
     "metric_functions",
     "motion_metrics",
     "workspace_metrics",
@@ -64,6 +67,52 @@ CONSTRAINTS = (
     "qd_max",  # peak |qd_i| <= qd_max_i
     "cycle_time",  # the planner found a plan (when it runs)
 )
+
+def _per_actuator() -> dict[str, tuple[str, str, str]]:
+    out: dict[str, tuple[str, str, str]] = {}
+    for i, (name, effort, speed) in enumerate(ACTUATORS, start=1):
+        out |= {
+            f"peak_tau{i}": (f"peak |τ{i}|", effort, f"largest magnitude of τ{i} along the motions, actuator {name}"),
+            f"rms_tau{i}": (f"RMS τ{i}", effort, f"root mean square of τ{i} over the motions (time-weighted)"),
+            f"peak_qd{i}": (f"peak |q̇{i}|", speed, f"largest magnitude of q̇{i} along the motions"),
+            f"peak_power{i}": (f"peak |τ{i} q̇{i}|", "W", f"largest magnitude of the mechanical power τ{i} q̇{i}"),
+        }
+    return out
+
+
+#: Every column of a sweep's table but the design variables (whose units are ``Params``'):
+#: (label, unit, meaning), the unit "" where a value has none. The figures' axes use it
+#: (:func:`label`); docs/design.md lists it (a test keeps the two the same).
+COLUMNS: dict[str, tuple[str, str, str]] = {
+    "assembles": ("assembles", "", "the RSS limbs close: Params accepts the lengths"),
+    "workspace_reachable": ("workspace reachable", "", "every grid point reachable in the working mode"),
+    "workspace_fraction": ("workspace fraction", "", "share of the grid points inside with every margin"),
+    "contains_workspace": ("contains the workspace", "", "every grid point inside with every margin"),
+    "gci": ("GCI", "", "global conditioning index: volume-weighted mean of 1/κ(J) over the reached grid points"),
+    "min_det_jx": ("smallest det Jx/a2²", "", "smallest parallel-singularity margin over the reached grid points"),
+    "min_jq": ("smallest J_q/(a1 a2)", "", "smallest serial-singularity margin (an arm stretched or folded)"),
+    "min_sin_theta_h": ("smallest sin θ_H", "", "smallest parallelogram margin (flat at 0)"),
+    "motions_reachable": ("motions reachable", "", "every motion sample reachable and convertible to joint space"),
+    "motion_fraction": ("motion fraction", "", "share of the motion samples inside with every margin"),
+    "motions_ok": ("motions inside", "", "every motion sample inside with every margin"),
+    **_per_actuator(),
+    "cycle_time": ("cycle time", "s", "the Adept cycles planned time-optimally under the motor limits, summed"),
+    "max_tau_ratio": ("max_i peak |τi|/τ_max,i", "", "the motors' largest share in use"),
+    "within_limits": ("within the limits", "", "every peak within tau_max and qd_max"),
+    "feasible": ("feasible", "", "every constraint holds"),
+    "fails": ("fails", "", "the failed constraints, joined by ';'"),
+    "violation": ("violation", "", "≥ 0, 0 exactly for a feasible design: what CMA-ES ranks infeasible designs by"),
+}
+
+
+def label(column: str) -> str:
+    """An axis label for a column of the table: its label and unit, e.g. ``peak |τ2| [N·m]``
+    (a design variable: ``a1 [m]``; a column not in :data:`COLUMNS`: its name)."""
+    if column in FIELD_DOCS:
+        return f"{column} [{FIELD_DOCS[column][0]}]"
+    text, unit, _ = COLUMNS.get(column, (column, "", ""))
+    return f"{text} [{unit}]" if unit else text
+
 
 #: Violation given to a design that does not assemble, plus (|L − l| − a1 − a2)/a2.
 UNASSEMBLED_VIOLATION = 1e6
