@@ -1,13 +1,12 @@
 """asymbot.design: tasks, the metrics against direct computations, the searches, the result,
-the execution on threads, processes and Dask, and the bad input of issue 17."""
+the execution on threads, processes and Dask, and bad input. Run directories, faults and
+resuming: tests/test_design_runs.py."""
 
 from __future__ import annotations
 
 import math
 import os
-import signal
 import socket
-import threading
 import time
 
 import numpy as np
@@ -230,6 +229,46 @@ def test_run_best_pareto_and_files(task, tmp_path) -> None:
     assert main(["torques", "--params", str(tmp_path / "best.toml"), "--out", str(tmp_path / "tau.csv")]) == 0
 
 
+def test_best_toml_says_that_its_load_is_the_tasks_payload(task, tmp_path) -> None:
+    """best.toml keeps M = the payload (its efforts are those the task was designed for), with
+    a comment right above it saying so and how to change it; without the line, M is 0."""
+    res = design.run(task, "lhs", 16, seed=2, workers=1)
+    path = tmp_path / "best.toml"
+    res.write_best(str(path))
+    lines = path.read_text().splitlines()
+    i = next(j for j, line in enumerate(lines) if line.startswith("M "))
+    assert lines[i - 1] == ("# M is the design task's payload (0.1 kg), what its motions carried: set the load you "
+                            "will carry (0, or delete the line, for none)")
+    assert asymbot.Params.from_toml(str(path)).M == task.payload == 0.1
+    path.write_text("\n".join(lines[:i] + lines[i + 1:]))
+    assert asymbot.Params.from_toml(str(path)).M == 0.0
+
+
+def test_every_column_has_a_label_and_unit_and_the_pareto_axes_show_them(task) -> None:
+    res = design.run(task, "lhs", 16, seed=2, workers=1)
+    assert set(res.table.columns) == set(task.names) | set(metrics.COLUMNS)
+    ax = res.plot_pareto("peak_tau2", "gci").axes[0]
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("peak |τ2| [N·m]", "GCI")
+    assert [metrics.label(c) for c in ("peak_tau1", "peak_qd3", "peak_power2", "cycle_time", "a1")] == [
+        "peak |τ1| [N]", "peak |q̇3| [rad/s]", "peak |τ2 q̇2| [W]", "cycle time [s]", "a1 [m]"]
+
+
+def test_the_docs_list_every_column_with_its_unit() -> None:
+    """docs/design.md's table of the columns is metrics.COLUMNS (one table, two readers)."""
+    from pathlib import Path
+
+    text = (Path(__file__).parents[1] / "docs" / "design.md").read_text()
+    rows = {}
+    for line in text[text.index("| column | unit | meaning |"):].splitlines()[2:]:
+        if not line.startswith("|"):
+            break
+        name, unit, meaning = (c.strip() for c in line.strip("|").split("|"))
+        rows[name.strip("`")] = (unit, meaning)
+    expected = {k: (u or "–", m) for k, (_, u, m) in metrics.COLUMNS.items()}
+    expected["L, l, a1, a2, a5"] = ("m", "the design variables (those of the task's variables)")
+    assert rows == expected
+
+
 def test_cmaes_improves_on_table1(task) -> None:
     res = design.run(task, "cmaes", 60, seed=0, workers=1, popsize=12)
     assert len(res.table) == 60  # five generations of 12
@@ -264,34 +303,6 @@ def test_dask_local_cluster_gives_the_local_table(task) -> None:
             cma_remote = design.run(task, "cmaes", 24, seed=5, client=client, popsize=12)
     pd.testing.assert_frame_equal(local.table, remote.table)
     pd.testing.assert_frame_equal(cma_local.table, cma_remote.table)
-
-
-def test_ctrl_c_cancels_and_discards(task, monkeypatch) -> None:
-    from asymbot.design import execute
-
-    started = threading.Event()
-    real = execute.evaluate_params
-
-    def evaluate_params(chunk, t):
-        started.set()
-        return real(chunk, t)
-
-    monkeypatch.setattr(execute, "evaluate_params", evaluate_params)
-
-    def interrupt() -> None:
-        started.wait(30)
-        time.sleep(1.0)  # a few chunks done
-        os.kill(os.getpid(), signal.SIGINT)
-
-    before = threading.active_count()
-    threading.Thread(target=interrupt, daemon=True).start()
-    t0 = time.perf_counter()
-    with pytest.raises(design.Interrupted) as info:
-        design.run(task, "random", 200_000, seed=0, workers=2)  # minutes of work
-    assert time.perf_counter() - t0 < 20
-    assert 0 < info.value.done < info.value.total == 200_000
-    time.sleep(0.2)
-    assert threading.active_count() <= before + 1  # the pool's threads are gone (the timer may linger)
 
 
 # --------------------------------------------------------------------------------------------
@@ -429,6 +440,19 @@ def test_cli_design(tmp_path, capsys) -> None:
     assert {"designs.csv", "best.toml", "pareto.png"} <= set(os.listdir(out))
     assert '"designs": 16' in capsys.readouterr().out
     assert asymbot.Params.from_toml(str(out / "best.toml")).m3 == 0.5
+
+
+@pytest.mark.parametrize("args, option", [
+    (["--example", "-n", "200"], "-n"),
+    (["--example", "--method", "cmaes"], "--method"),
+    (["--timeout", "5"], "--timeout"),
+    (["--scheduler", "tcp://127.0.0.1:1", "--workers", "2"], "--workers"),
+])
+def test_cli_design_refuses_an_option_that_does_nothing(args, option, tmp_path, capsys) -> None:
+    assert main(["design", *args, "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"asymbot design: error: {option} does nothing here: ") and err.count("\n") == 1
+    assert not (tmp_path / "o").exists()
 
 
 def test_cli_design_errors(tmp_path, capsys) -> None:

@@ -9,14 +9,16 @@ Dask cluster.
 
 The pieces: :mod:`~asymbot.design.task` (Task, Box, Cylinder, AdeptCycle, the mass model and
 the task file), :mod:`~asymbot.design.metrics` (the evaluation, all in the batched core),
-:mod:`~asymbot.design.search` (sampling, CMA-ES, Result) and :mod:`~asymbot.design.execute`
-(local threads or Dask). docs/design.md has the task file format, the worked example and
-the throughput.
+:mod:`~asymbot.design.search` (sampling, CMA-ES, Result), :mod:`~asymbot.design.execute`
+(local threads, processes or Dask) and :mod:`~asymbot.design.store` (the run directory that
+keeps what is done, so that a run resumes). docs/design.md has the task file format, the
+worked example and the throughput.
 """
 
-from .execute import DEFAULT_TIMEOUT, Interrupted, SchedulerError, connect
+from .execute import DEFAULT_TIMEOUT, EvaluationError, Interrupted, SchedulerError, WorkerLost, connect
 from .metrics import CONSTRAINTS, evaluate, evaluate_many, metric_functions
 from .search import METHODS, InfeasibleTaskError, Result, run, sample
+from .store import RunDirError
 from .task import VARIABLES, AdeptCycle, Box, Cylinder, LinearDensity, Task
 
 __all__ = [
@@ -27,12 +29,15 @@ __all__ = [
     "AdeptCycle",
     "Box",
     "Cylinder",
+    "EvaluationError",
     "InfeasibleTaskError",
     "Interrupted",
     "LinearDensity",
     "Result",
+    "RunDirError",
     "SchedulerError",
     "Task",
+    "WorkerLost",
     "connect",
     "evaluate",
     "evaluate_many",

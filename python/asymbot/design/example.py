@@ -20,12 +20,11 @@ import math
 import os
 from typing import Any
 
-from ..params import Params
 from .metrics import evaluate
-from .search import Result, run
+from .search import run
 from .task import AdeptCycle, Box, Task
 
-__all__ = ["TORQUES", "compare", "task", "worked_example"]
+__all__ = ["RUNS", "TORQUES", "compare", "task", "worked_example"]
 
 #: The efforts compared between the best design and Table 1.
 TORQUES = ("peak_tau1", "peak_tau2", "peak_tau3", "rms_tau1", "rms_tau2", "rms_tau3")
@@ -49,16 +48,24 @@ def compare(best: dict[str, Any], reference: dict[str, Any]) -> dict[str, float]
     return {k: 1.0 - best[k] / reference[k] for k in TORQUES}
 
 
+#: Where the example's two sweeps keep their run directories, inside its output directory.
+RUNS = {"lhs": "survey", "cmaes": "optimum"}
+
+
 def worked_example(out: str | None = None, n_map: int = 4000, n_opt: int = 1500, seed: int = 1,
-                   client: Any = None, **run_options: Any) -> dict[str, Any]:
+                   client: Any = None, *, table: str = "parquet", pareto: tuple[str, str] = ("peak_tau2", "gci"),
+                   resume: bool = False, force: bool = False, **run_options: Any) -> dict[str, Any]:
     """Run the example: ``n_map`` Latin-hypercube designs, then CMA-ES over ``n_opt`` designs
     (seeded by ``seed``), on local cores or ``client``. Returns a summary (the best design and
     Table 1 evaluated on the task, the savings, the failure counts); with ``out`` a directory,
-    also writes designs.parquet (or .csv without pyarrow), best.toml, workspace.png and
-    pareto.png there."""
+    also writes designs.parquet (``table="csv"``: designs.csv), best.toml, workspace.png and the
+    Pareto front of the metrics ``pareto`` (pareto.png) there, each sweep's run directory in
+    :data:`RUNS` (``resume``, ``force``: as for :func:`~asymbot.design.run`)."""
     t = task()
-    survey = run(t, "lhs", n_map, seed, client, **run_options)
-    opt = run(t, "cmaes", n_opt, seed, client, **run_options)
+    kw: dict[str, Any] = dict(run_options, resume=resume, force=force)
+    dirs = {m: None if out is None else os.path.join(out, d) for m, d in RUNS.items()}
+    survey = run(t, "lhs", n_map, seed, client, out=dirs["lhs"], **kw)
+    opt = run(t, "cmaes", n_opt, seed, client, out=dirs["cmaes"], **kw)
     best_p = opt.best
     best = evaluate(best_p, t)
     ref_p = t.reference()
@@ -67,6 +74,8 @@ def worked_example(out: str | None = None, n_map: int = 4000, n_opt: int = 1500,
         "task": t.name,
         "designs": {"lhs": len(survey.table), "cmaes": len(opt.table)},
         "feasible": {"lhs": int(survey.table["feasible"].sum()), "cmaes": int(opt.table["feasible"].sum())},
+        "resumed": {"lhs": survey.resumed, "cmaes": opt.resumed},
+        "retried_chunks": {"lhs": survey.retried, "cmaes": opt.retried},
         "failures_lhs": {k: int(v) for k, v in survey.failures().items()},
         "best": {k: getattr(best_p, k) for k in t.names},
         "best_masses": {k: getattr(best_p, k) for k in ("m1", "m2", "m5")},
@@ -79,18 +88,10 @@ def worked_example(out: str | None = None, n_map: int = 4000, n_opt: int = 1500,
         "saving": compare(best, ref),
     }
     if out is not None:
-        _write(out, t, survey, opt, best_p, ref_p, ref)
+        from ..plots import design_workspaces, save
+
+        survey.write(os.path.join(out, f"designs.{table}"))
+        opt.write_best(os.path.join(out, "best.toml"))
+        save(design_workspaces(t, {"Table 1": ref_p, "best design": best_p}), os.path.join(out, "workspace.png"))
+        save(survey.plot_pareto(*pareto, reference=ref), os.path.join(out, "pareto.png"))
     return summary
-
-
-def _write(out: str, t: Task, survey: Result, opt: Result, best: Params, ref_p: Params, ref: dict[str, Any]) -> None:
-    from ..plots import design_workspaces, save
-
-    os.makedirs(out, exist_ok=True)
-    try:
-        survey.write(os.path.join(out, "designs.parquet"))
-    except ImportError:
-        survey.write(os.path.join(out, "designs.csv"))
-    opt.write_best(os.path.join(out, "best.toml"))
-    save(design_workspaces(t, {"Table 1": ref_p, "best design": best}), os.path.join(out, "workspace.png"))
-    save(survey.plot_pareto("peak_tau2", "gci", reference=ref), os.path.join(out, "pareto.png"))

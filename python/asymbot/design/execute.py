@@ -1,21 +1,35 @@
-"""Where chunks of designs are evaluated: on all local cores (a thread pool; the core releases
-the GIL) or on a Dask cluster (``dask.distributed``), with a progress bar and a clean Ctrl-C.
+"""Where chunks of designs are evaluated: in the calling thread, on local threads or processes
+(the core releases the GIL), or on a Dask cluster (``dask.distributed``).
 
-Each chunk is a list of ``Params`` evaluated by :func:`asymbot.design.metrics.evaluate_params`;
-the results come back in chunk order whatever the order of completion, so the same designs give
-the same table locally and on a cluster.
+Each chunk is a list of ``Params`` evaluated by :func:`asymbot.design.metrics.evaluate_params`.
+An executor's ``imap`` takes ``(key, chunk)`` jobs as workers free up and yields ``(key,
+columns)`` as chunks finish, in any order, or ``(key, exception)`` for a chunk that failed (the
+others go on); the caller puts the rows in order, so the same designs give the same table
+whatever ran them. A local worker process that dies is replaced and its chunk evaluated again
+(:attr:`LocalExecutor.retried` counts them); on Dask the scheduler does the same.
 """
 
 from __future__ import annotations
 
+import collections
 import contextlib
 import multiprocessing
 import os
 import pickle
 import signal
 import sys
-from collections.abc import Callable, Iterable, Iterator, Sequence
-from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, ThreadPoolExecutor, wait
+import threading
+from collections.abc import Callable, Hashable, Iterable, Iterator, Sequence
+from concurrent.futures import (
+    FIRST_COMPLETED,
+    BrokenExecutor,
+    CancelledError,
+    Executor,
+    Future,
+    ProcessPoolExecutor,
+    ThreadPoolExecutor,
+    wait,
+)
 from typing import Any
 
 import numpy as np
@@ -25,14 +39,21 @@ from .metrics import evaluate_params
 from .task import Task
 
 __all__ = [
-    "DEFAULT_TIMEOUT", "KINDS", "DaskExecutor", "Interrupted", "LocalExecutor", "SchedulerError", "connect", "executor",
+    "DEFAULT_TIMEOUT", "KINDS", "MAX_ATTEMPTS", "DaskExecutor", "EvaluationError", "Interrupted", "LocalExecutor",
+    "SchedulerError", "WorkerLost", "connect", "executor",
 ]
 
 #: Seconds to wait for a Dask scheduler before giving up.
 DEFAULT_TIMEOUT = 10.0
 
+#: Times a chunk may lose its worker process before it is reported as failed (a chunk that kills
+#: every process it runs on: out of memory, a crash), as Dask's ``allowed-failures``.
+MAX_ATTEMPTS = 3
+
 Chunk = Sequence[Params]
 Columns = dict[str, np.ndarray]
+Job = tuple[Hashable, Chunk]
+Outcome = tuple[Hashable, "Columns | BaseException"]
 
 
 class SchedulerError(ConnectionError):
@@ -40,23 +61,49 @@ class SchedulerError(ConnectionError):
 
 
 class Interrupted(KeyboardInterrupt):
-    """Ctrl-C during a sweep: the pending chunks were cancelled and the partial results
-    discarded; ``done`` of ``total`` designs had been evaluated."""
+    """Ctrl-C during a sweep: no new chunk was started and none waited for; ``done`` of
+    ``total`` designs had been evaluated, and with ``out`` (the run directory) they are kept
+    there for ``resume``; without it they are discarded."""
 
-    def __init__(self, done: int, total: int) -> None:
-        super().__init__(f"interrupted after {done} of {total} designs")
-        self.done, self.total = done, total
+    def __init__(self, done: int, total: int, out: str | None = None) -> None:
+        kept = f"; they are kept in {out}" if out is not None else "; discarded (no out directory)"
+        super().__init__(f"interrupted after {done} of {total} designs{kept}")
+        self.done, self.total, self.out = done, total, out
+
+
+class WorkerLost(RuntimeError):
+    """A chunk whose worker process died :data:`MAX_ATTEMPTS` times (locally), or that Dask
+    gave up on (``KilledWorker``)."""
+
+
+class EvaluationError(RuntimeError):
+    """Chunks failed (a design that breaks the evaluation, a lost worker); raised after every
+    other chunk was evaluated (and, with a run directory, written). ``failures``: one line per
+    failed chunk, naming its designs and the first design that fails alone."""
+
+    def __init__(self, message: str, failures: Sequence[str]) -> None:
+        super().__init__(message)
+        self.failures = list(failures)
 
 
 def _window(workers: int) -> int:
     """Chunks in flight at once: enough to keep every worker busy while the caller assembles
-    the next chunks, few enough to bound memory."""
+    the next chunks, few enough to bound memory (and what a crash of the caller loses)."""
     return 4 * max(workers, 1)
 
 
-def _ignore_sigint() -> None:
-    """Worker processes leave Ctrl-C to the parent, which cancels the sweep."""
+def _worker_init() -> None:
+    """A worker process leaves Ctrl-C to the sweep's process, which stops the sweep, and ends
+    with that process (killed, it cannot tell its pool's idle processes, which would wait for
+    work forever)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    parent = multiprocessing.parent_process()
+    if parent is not None:
+        def watch() -> None:
+            parent.join()
+            os._exit(1)
+
+        threading.Thread(target=watch, name="asymbot-design-watch", daemon=True).start()
 
 
 #: Kinds of local pool: threads (the default of the Python API: the core releases the GIL in its
@@ -66,9 +113,31 @@ def _ignore_sigint() -> None:
 KINDS = ("threads", "processes")
 
 
+class _Slot:
+    """A pool and the jobs in flight on it, oldest first (a pool of one process runs them in
+    that order, so the oldest is the one its process was evaluating)."""
+
+    def __init__(self, make: Callable[[], Executor]) -> None:
+        self.make = make
+        self.pool = make()
+        self.flight: dict[Future, Job] = {}
+
+    def stop(self) -> None:
+        """Drop the jobs in flight and the pool at once (its processes killed)."""
+        for f in self.flight:
+            f.cancel()
+        self.flight.clear()
+        processes = list((getattr(self.pool, "_processes", None) or {}).values())  # the pool has no public kill
+        self.pool.shutdown(wait=False, cancel_futures=True)
+        for p in processes:
+            p.terminate()
+
+
 class LocalExecutor:
     """Chunks on ``workers`` local processes or threads (``kind``; all cores by default);
-    ``workers=1`` evaluates in the calling thread."""
+    ``workers=1`` evaluates in the calling thread. Processes run as pools of one, so a process
+    that dies costs only its chunk: the pool is replaced and the chunk evaluated again
+    (:attr:`retried` counts them), at most :data:`MAX_ATTEMPTS` times."""
 
     def __init__(self, workers: int | None = None, kind: str = "threads") -> None:
         if kind not in KINDS:
@@ -77,7 +146,8 @@ class LocalExecutor:
             raise ValueError(f"workers must be a positive integer, got {workers!r}")
         self.workers = workers or os.cpu_count() or 1
         self.kind = kind
-        self._pool: Executor | None = None
+        self.retried = 0
+        self._slots: list[_Slot] = []
 
     def __repr__(self) -> str:
         return f"LocalExecutor(workers={self.workers}, kind={self.kind!r})"
@@ -85,56 +155,108 @@ class LocalExecutor:
     def __enter__(self) -> LocalExecutor:
         if self.workers > 1 and self.kind == "processes":
             ctx = multiprocessing.get_context("forkserver" if sys.platform != "win32" else "spawn")
-            self._pool = ProcessPoolExecutor(self.workers, mp_context=ctx, initializer=_ignore_sigint)
+            make: Callable[[], Executor] = lambda: ProcessPoolExecutor(1, mp_context=ctx, initializer=_worker_init)  # noqa: E731
+            self._slots = [_Slot(make) for _ in range(self.workers)]
         elif self.workers > 1:
-            self._pool = ThreadPoolExecutor(self.workers, thread_name_prefix="asymbot-design")
+            self._slots = [_Slot(lambda: ThreadPoolExecutor(self.workers, thread_name_prefix="asymbot-design"))]
         return self
 
-    def __exit__(self, *exc: object) -> None:
-        if self._pool is not None:
-            self._pool.shutdown(wait=True, cancel_futures=True)  # running chunks finish (milliseconds)
-            self._pool = None
+    def __exit__(self, exc_type: object, *exc: object) -> None:
+        for slot in self._slots:
+            if exc_type is None:
+                slot.pool.shutdown(wait=True)
+            else:  # Ctrl-C or an error: stop taking chunks, wait for none
+                slot.stop()
+        self._slots = []
 
-    def map(self, chunks: Iterable[Chunk], task: Task, on_done: Callable[[int], None]) -> list[Columns]:
-        """The columns of every chunk, in order; ``chunks`` is consumed as the workers take them;
-        ``on_done(n)`` after each chunk of n designs."""
-        if self._pool is None:
-            out_inline = []
-            for c in chunks:
-                out_inline.append(evaluate_params(c, task))
-                on_done(len(c))
-            return out_inline
-        out: dict[int, Columns] = {}
-        sizes: dict[Future, tuple[int, int]] = {}
-        try:
-            for i, c in enumerate(chunks):
-                while len(sizes) >= _window(self.workers):
-                    self._collect(sizes, out, on_done)
-                sizes[self._pool.submit(evaluate_params, c, task)] = (i, len(c))
-            while sizes:
-                self._collect(sizes, out, on_done)
-        except BaseException:  # Ctrl-C or an error: drop the chunks not started
-            for f in sizes:
-                f.cancel()
-            raise
-        return [out[i] for i in range(len(out))]
+    def imap(self, jobs: Iterable[Job], task: Task) -> Iterator[Outcome]:
+        """``(key, columns)`` of every job as it finishes (``(key, exception)`` if it fails);
+        ``jobs`` is consumed as workers free up."""
+        if not self._slots:
+            for key, chunk in jobs:
+                yield key, _evaluate(chunk, task)
+            return
+        source: Iterator[Job] | None = iter(jobs)
+        queue: collections.deque[Job] = collections.deque()  # chunks to evaluate again, first
+        attempts: collections.Counter[Hashable] = collections.Counter()
+        per_slot = _window(self.workers) // len(self._slots)
+        while True:
+            for slot in self._slots:  # fill the least loaded pools first
+                while len(slot.flight) < per_slot and (queue or source is not None):
+                    job = queue.popleft() if queue else next(source, None)  # type: ignore[arg-type]
+                    if job is None:
+                        source = None
+                        break
+                    try:
+                        slot.flight[slot.pool.submit(evaluate_params, job[1], task)] = job
+                    except BrokenExecutor:  # its process died since the last look
+                        queue.appendleft(job)
+                        yield from self._replace(slot, queue, attempts)
+            flight = [f for slot in self._slots for f in slot.flight]
+            if not flight:
+                if queue:
+                    continue
+                return
+            wait(flight, return_when=FIRST_COMPLETED)
+            for slot in self._slots:
+                broken = False
+                for f in [f for f in slot.flight if f.done()]:
+                    exc = f.exception()
+                    if isinstance(exc, BrokenExecutor):
+                        broken = True
+                        continue
+                    key, _ = slot.flight.pop(f)
+                    yield key, exc if exc is not None else f.result()
+                if broken:
+                    yield from self._replace(slot, queue, attempts)
 
-    @staticmethod
-    def _collect(sizes: dict[Future, tuple[int, int]], out: dict[int, Columns], on_done: Callable[[int], None]) -> None:
-        done, _ = wait(sizes, return_when=FIRST_COMPLETED)
-        for f in done:
-            i, n = sizes.pop(f)
-            out[i] = f.result()
-            on_done(n)
+    def _replace(self, slot: _Slot, queue: collections.deque[Job], attempts: collections.Counter[Hashable]
+                 ) -> Iterator[Outcome]:
+        """The process of ``slot`` died: a new pool; its chunks go back to the queue, the one it
+        was evaluating counted as an attempt (reported once it has used them all)."""
+        lost = list(slot.flight.values())
+        slot.flight.clear()
+        slot.pool.shutdown(wait=False, cancel_futures=True)
+        slot.pool = slot.make()
+        if not lost:
+            return
+        (key, chunk), rest = lost[0], lost[1:]
+        attempts[key] += 1
+        queue.extendleft(reversed(rest))
+        if attempts[key] >= MAX_ATTEMPTS:
+            yield key, WorkerLost(f"its worker process died {attempts[key]} times (out of memory, or killed?)")
+        else:
+            self.retried += 1
+            queue.appendleft((key, chunk))
+
+
+def _evaluate(chunk: Chunk, task: Task) -> Columns | BaseException:
+    try:
+        return evaluate_params(chunk, task)
+    except Exception as exc:  # the chunk's own failure: reported after the others
+        return exc
 
 
 class DaskExecutor:
     """Chunks as tasks of a ``dask.distributed.Client``: the task is scattered to the workers
-    once, each chunk of ``Params`` is one Dask task."""
+    once, each chunk of ``Params`` is one Dask task. A worker that dies is the scheduler's
+    business (it runs the chunk elsewhere); :attr:`retried` stays 0."""
+
+    retried = 0
 
     def __init__(self, client: Any) -> None:
         self.client = client
         self._shared: tuple[Task, Any] | None = None  # the task scattered, and its future
+        self._running: Any = None  # the chunks in flight (an as_completed)
+
+    def __enter__(self) -> DaskExecutor:
+        return self
+
+    def __exit__(self, exc_type: object, *exc: object) -> None:
+        if exc_type is not None and self._running is not None:  # Ctrl-C or an error: wait for none
+            with contextlib.suppress(OSError):
+                self.client.cancel(list(self._running.futures))
+        self._running = None
 
     def _scatter(self, task: Task) -> Any:
         """The task on every worker, scattered once for all the batches of a run (CMA-ES sends
@@ -146,40 +268,42 @@ class DaskExecutor:
     def __repr__(self) -> str:
         return f"DaskExecutor({self.client!r})"
 
-    def map(self, chunks: Iterable[Chunk], task: Task, on_done: Callable[[int], None]) -> list[Columns]:
-        """As :meth:`LocalExecutor.map`, on the cluster."""
-        from dask.distributed import as_completed
+    def imap(self, jobs: Iterable[Job], task: Task) -> Iterator[Outcome]:
+        """As :meth:`LocalExecutor.imap`, on the cluster."""
+        from dask.distributed import KilledWorker, as_completed
 
-        out: dict[int, Columns] = {}
-        live: dict[str, tuple[int, int]] = {}
-        running = as_completed()
+        running = self._running = as_completed()
+        keys: dict[str, Hashable] = {}
         try:
             shared = self._scatter(task)
-            window = _window(self._workers())
-            for i, c in enumerate(chunks):
-                f = self.client.submit(evaluate_params, list(c), shared, pure=False)
-                live[f.key] = (i, len(c))
-                running.add(f)
-                while running.count() >= window:
-                    self._collect(next(running), live, out, on_done)
+            source = iter(jobs)
+
+            def submit() -> None:
+                job = next(source, None)
+                if job is not None:
+                    f = self.client.submit(evaluate_params, list(job[1]), shared, pure=False)
+                    keys[f.key] = job[0]
+                    running.add(f)
+
+            for _ in range(_window(self._workers())):
+                submit()
             for f in running:
-                self._collect(f, live, out, on_done)
-        except KeyboardInterrupt:
-            self.client.cancel(list(running.futures))
-            raise
+                key = keys.pop(f.key)
+                try:
+                    outcome: Columns | BaseException = f.result()
+                except KilledWorker as exc:
+                    outcome = WorkerLost(f"Dask gave up on it: {exc}")
+                except (CancelledError, OSError) as exc:  # the cluster lost it, not the chunk's failure
+                    raise SchedulerError(f"the Dask cluster lost a chunk: {exc}") from exc
+                except Exception as exc:  # the chunk's own failure: reported after the others
+                    outcome = exc
+                yield key, outcome
+                submit()
         except OSError as exc:
             raise SchedulerError(f"the Dask cluster failed during the sweep: {exc}") from exc
-        return [out[i] for i in range(len(out))]
 
     def _workers(self) -> int:
         return sum(w.get("nthreads", 1) for w in self.client.scheduler_info().get("workers", {}).values()) or 1
-
-    @staticmethod
-    def _collect(f: Any, live: dict[str, tuple[int, int]], out: dict[int, Columns],
-                 on_done: Callable[[int], None]) -> None:
-        i, n = live.pop(f.key)
-        out[i] = f.result()
-        on_done(n)
 
 
 def connect(address: str, timeout: float = DEFAULT_TIMEOUT) -> Any:
@@ -222,8 +346,10 @@ def executor(task: Task, client: Any = None, workers: int | None = None, timeout
     elif isinstance(client, str):
         c = connect(client, timeout)
         try:
-            yield DaskExecutor(c)
+            with DaskExecutor(c) as dask:
+                yield dask
         finally:
             c.close()
     else:
-        yield DaskExecutor(client)
+        with DaskExecutor(client) as dask:
+            yield dask
