@@ -181,7 +181,7 @@ class LocalExecutor:
         attempts: collections.Counter[Hashable] = collections.Counter()
         per_slot = _window(self.workers) // len(self._slots)
         while True:
-            for slot in self._slots:  # fill the least loaded pools first
+            for slot in self._slots:  # every pool its share of the chunks in flight
                 while len(slot.flight) < per_slot and (queue or source is not None):
                     job = queue.popleft() if queue else next(source, None)  # type: ignore[arg-type]
                     if job is None:

@@ -302,8 +302,9 @@ class _Sweep:
         lines = []
         for a, exc in sorted(failed, key=lambda f: f[0]):
             b, ok, _, good = chunks[a]
-            why = " ".join(str(exc).split()) if isinstance(exc, WorkerLost) else f"{type(exc).__name__}: " + " ".join(
-                str(exc).split())
+            why = " ".join(str(exc).split())  # one line
+            if not isinstance(exc, WorkerLost):
+                why = f"{type(exc).__name__}: {why}"
             line = f"designs {offset + a}-{offset + b - 1}: {why}"
             if not isinstance(exc, WorkerLost):
                 for row, p in zip(a + np.flatnonzero(ok), good):

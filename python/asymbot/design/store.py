@@ -251,7 +251,7 @@ class RunDir:
 
         stop = self._files[start]
         try:
-            table = pq.read_table(self._file(start, stop))
+            table = pq.read_table(self._file(start, stop), use_threads=False)  # small: threads cost more
         except (OSError, pa.ArrowException):
             return None
         cols = {name: table.column(name).to_numpy(zero_copy_only=False) for name in table.column_names}
