@@ -447,6 +447,7 @@ def test_cli_design(tmp_path, capsys) -> None:
     (["--example", "--method", "cmaes"], "--method"),
     (["--timeout", "5"], "--timeout"),
     (["--scheduler", "tcp://127.0.0.1:1", "--workers", "2"], "--workers"),
+    (["--resume", "--force"], "--resume"),
 ])
 def test_cli_design_refuses_an_option_that_does_nothing(args, option, tmp_path, capsys) -> None:
     assert main(["design", *args, "--out", str(tmp_path / "o")]) == 2

@@ -62,6 +62,8 @@ def _check_options(args: argparse.Namespace) -> None:
     if args.example:
         unused += [(o, "--example runs its own task and searches") for o, v in (("--task", args.task),
                    ("--method", args.method), ("-n", args.n)) if v is not None]
+    if args.resume and args.force:
+        unused.append(("--resume", "--force starts the run again"))
     if args.scheduler is None and args.timeout is not None:
         unused.append(("--timeout", "it is the wait for --scheduler"))
     if args.scheduler is not None:
