@@ -411,13 +411,16 @@ def test_a_lost_worker_process_costs_its_chunk_and_the_table_is_the_same(small, 
 def test_a_chunk_that_kills_every_worker_is_reported_after_the_others(small, tmp_path) -> None:
     marker = tmp_path / "die-always"
     t = _dies(small, marker)
-    ok = design.run(t, "lhs", 16, seed=6, workers=2, chunk_size=8, local="processes", progress=False)  # no marker
     marker.write_text("")
-    with pytest.raises(design.EvaluationError, match=r"2 of 2 chunks failed; the others are written to .*: designs "
-                       r"0-7: its worker process died 3 times \(out of memory, or killed\?\) \(and 1 more\)"):
-        design.run(t, "lhs", 16, seed=6, workers=2, chunk_size=8, local="processes", out=tmp_path / "run",
+    with pytest.raises(design.EvaluationError) as info:
+        design.run(t, "lhs", 8, seed=6, workers=2, chunk_size=8, local="processes", out=tmp_path / "run",
                    progress=False)
-    assert len(ok.table) == 16
+    assert str(info.value) == ("1 of 1 chunks failed: designs 0-7: its worker process died 3 times (out of memory, or "
+                               "killed?)")
+    os.remove(marker)  # the cause gone: the run resumes
+    res = design.run(t, "lhs", 8, seed=6, workers=2, chunk_size=8, local="processes", out=tmp_path / "run",
+                     resume=True, progress=False)
+    assert len(res.table) == 8 and res.resumed == 0
 
 
 def test_a_chunk_that_fails_is_reported_with_its_first_bad_design(small, tmp_path, monkeypatch) -> None:

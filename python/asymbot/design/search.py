@@ -313,7 +313,9 @@ class _Sweep:
                         line += f"; the first design that fails alone: design {offset + row} ({design})"
                         break
             lines.append(line)
-        kept = f"; the others are written to {self.store.path}" if self.store is not None else ""
+        kept = ""
+        if self.store is not None and len(lines) < evaluated:
+            kept = f"; the others are written to {self.store.path}"
         more = f" (and {len(lines) - 1} more)" if len(lines) > 1 else ""
         return EvaluationError(f"{len(lines)} of {evaluated} chunks failed{kept}: {lines[0]}{more}", lines)
 

@@ -145,11 +145,13 @@ class RunDir:
     directory without a run starts one); ``force`` removes the run there and starts anew."""
 
     def __init__(self, path: str, identity: Mapping[str, Any], resume: bool = False, force: bool = False) -> None:
+        try:
+            import pyarrow  # noqa: F401 - the chunks are Parquet files
+        except ImportError as exc:
+            raise ImportError("a run directory needs pyarrow: pip install 'asymbot[design]'") from exc
         self.path = os.fspath(path)
         self.chunks = os.path.join(self.path, CHUNKS)
-        there = self.read_manifest(self.path)
-        if there is not None and force:
-            there = None  # removed below
+        there = None if force else self.read_manifest(self.path)  # a run there is removed below
         if there is not None and not resume:
             raise RunDirError(f"{self.path} holds a run ({_describe(there)})",
                               "continue it with {resume}, or overwrite it with {force}")
@@ -166,7 +168,6 @@ class RunDir:
         for name in os.listdir(self.chunks):  # a file being written when the process stopped
             if name.startswith(".") and name.endswith(".tmp"):
                 os.remove(os.path.join(self.chunks, name))
-        self.resumed = there is not None
         self._files: dict[int, int] = dict(self._listing())  # start -> stop
         self._starts = sorted(self._files)
         self._cache: tuple[int, Columns] | None = None  # the last file read: CMA-ES reads one in pieces
