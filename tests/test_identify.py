@@ -1,7 +1,8 @@
 """Identification: the regressor against the numpy reference, the base parameters against the
 regrouping rules of docs/identification.md, the worked experiment (excitation, a perturbed
-robot, noise and encoder quantisation, the fit, the prediction of simulation 2) and the bad
-input of issue 13."""
+robot, noise and encoder quantisation, the fit, the prediction of simulation 2), the README's
+experiment through the command line, the physical bounds and the bad logs, each named by its
+cause."""
 
 from __future__ import annotations
 
@@ -177,8 +178,12 @@ def test_noise_free_with_exact_derivatives_recovers_every_base_parameter(experim
     back = fit.params(prior=truth)
     np.testing.assert_allclose(back.pi(), truth.pi(), rtol=1e-7, atol=1e-12)
     assert (back.L, back.a2) == (truth.L, truth.a2)
-    with pytest.raises(AsymbotError, match=r"not M, I_CE, I_par.*prior="):
-        fit.params()
+    # by default the prior is the fitted mechanism's (Table 1): its M, I_CE, I_par, the rest fitted
+    nominal = fit.params()
+    table1 = asymbot.Params.paper()
+    assert (nominal.M, nominal.I_CE, nominal.I_par) == (table1.M, table1.I_CE, table1.I_par)
+    np.testing.assert_allclose(fit.base.beta(nominal), beta, rtol=1e-8)
+    assert np.all(nominal.pi() >= 0.0) and not fit.active
     with_prior = identify.fit(ex.t, ex.q, tau, qd=ex.qd, qdd=ex.qdd, prior=truth)
     assert with_prior.params() == back
     partial = fit.params(prior={"M": 0.0, "I_CE": truth.I_CE, "I_par": truth.I_par})
@@ -196,7 +201,7 @@ def test_lumped_fit_and_ols_and_bounds(experiment) -> None:
     fric_free = asymbot.Mechanism(truth.replace(fc1=0.0)).inverse_dynamics(ex.q, ex.qd, ex.qdd, model="distributed")
     q, tau_m = measured(ex, fric_free)
     bounded = identify.fit(ex.t, q, tau_m)
-    assert bounded.beta[bounded.names.index("fc1")] >= 0.0
+    assert bounded.beta[bounded.names.index("fc1")] >= 0.0 and bounded.pi[PI_NAMES.index("fc1")] >= 0.0
     free = identify.fit(ex.t, q, tau_m, bounds=None)
     assert abs(free.beta[free.names.index("fc1")]) <= 3 * free.std[free.names.index("fc1")]
 
@@ -205,7 +210,8 @@ def test_fit_report_forms(experiment) -> None:
     ex, _, tau = experiment
     fit = identify.fit(ex.t, ex.q, tau, qd=ex.qd, qdd=ex.qdd)
     d = fit.as_dict()
-    assert set(d) == {"model", "samples", "condition_number", "base", "rms"}
+    assert {"model", "samples", "condition_number", "base", "rms"} <= set(d)
+    assert d["parameters"]["m1"] == pytest.approx(fit.pi[0]) and d["from_prior"] == ["M", "I_CE", "I_par"]
     assert d["samples"] == len(ex.t) and d["model"] == "distributed" and len(d["rms"]) == 3
     assert d["base"][0]["name"] == "m1R" and d["base"][0]["combination"]["m1"] == 1.0
     assert "| m2R | m2 - 44.4444 I_CE |" in fit.table()
@@ -230,8 +236,10 @@ def test_bad_logs_are_refused_with_the_cause(experiment) -> None:
     jitter[500:] += 5e-4
     with pytest.raises(AsymbotError, match=r"not uniformly sampled.*sample 500"):
         identify.fit(jitter, q, tau)
-    with pytest.raises(AsymbotError, match=r"too few for the 13 base parameters"):
-        identify.fit(t[:20], q[:20], tau[:20])
+    # a log that moves but not long enough for the filters at the cut-off asked for
+    with pytest.raises(AsymbotError, match=r"the log is too short for the filters: 3 s \(3001 samples at 1000 Hz\)"
+                       r".* at least 6\.\d+ s \(\d+ samples\): log the robot running an excitation trajectory"):
+        identify.fit(t[:3001], q[:3001], tau[:3001], cutoff=1.0)
     with pytest.raises(ValueError, match=r"q must have shape"):
         identify.fit(t, q[:, :2], tau)
     with pytest.raises(ValueError, match="both qd and qdd"):
@@ -240,15 +248,18 @@ def test_bad_logs_are_refused_with_the_cause(experiment) -> None:
 
 def test_a_motion_that_never_moves_q1_names_what_it_cannot_identify() -> None:
     """Simulation 2's q2 and q3 (eq. 17-18) with q1 held at 0: nothing acts on the slider's
-    mass and friction."""
+    friction, nor (without friction) on its mass."""
     t = np.arange(5001) * 1e-3
     q, qd, qdd = paper.joint_trajectory(t, paper.spec(2).k)
     for a in (q, qd, qdd):
         a[:, 0] = 0.0
     tau = asymbot.Mechanism(true_robot()).inverse_dynamics(q, qd, qdd, model="distributed")
-    with pytest.raises(AsymbotError, match=r"cannot identify base parameter\(s\) m4R, fv1, fc1 .*condition "
-                       r"number inf, infinitely the limit 1e\+06"):
+    with pytest.raises(AsymbotError, match=r"^q1 stands still in the log \(q1 moves by 0 m over 5 s\) while q2 and q3 "
+                       r"move: the friction of its actuator \(fv1, fc1\) cannot be identified.*asymbot excite"):
         identify.fit(t, q, tau, qd=qd, qdd=qdd)
+    with pytest.raises(AsymbotError, match=r"^the log does not excite m4R in the distributed model: q1 stands still "
+                       r"\(the base regressor is singular\)"):
+        identify.fit(t, q, tau, qd=qd, qdd=qdd, friction=False)
 
 
 def test_a_mirror_symmetric_motion_cannot_separate_the_central_limb() -> None:
@@ -258,14 +269,15 @@ def test_a_mirror_symmetric_motion_cannot_separate_the_central_limb() -> None:
     over the limit, which the caller may raise."""
     t = np.arange(10001) * 1e-3
     mech = asymbot.Mechanism(asymbot.Params.paper().replace(fv1=1.0, fc2=0.1))
-    for eps, match in ((0.0, r"\d\.\d+e\+1[6-9], \d\.\d+e\+1[0-3] times"), (1e-6, r"1\.0\de\+07, 10\.\d times")):
+    for eps, match in ((0.0, r"\d\.\d+e\+1[6-9]"), (1e-6, r"1\.0\de\+07")):
         q, qd, qdd = paper.joint_trajectory(t, (2.0, 5.0, 5.0))
         q[:, 2] += eps * np.sin(7 * t)
         qd[:, 2] += 7 * eps * np.cos(7 * t)
         qdd[:, 2] -= 49 * eps * np.sin(7 * t)
         tau = mech.inverse_dynamics(q, qd, qdd, model="distributed")
-        with pytest.raises(AsymbotError, match=r"cannot identify base parameter\(s\) m4R, m5R, m6R of the "
-                           r"distributed model: .* condition number " + match + r" the limit 1e\+06"):
+        with pytest.raises(AsymbotError, match=r"^the log cannot tell m4R, m5R and m6R apart \(along its motion they act "
+                           r"on the torques only together\) in the distributed model \(the base regressor's "
+                           r"condition number is " + match + r" with unit-norm columns, above the limit 1e\+06"):
             identify.fit(t, q, tau, qd=qd, qdd=qdd)
     fit = identify.fit(t, q, tau, qd=qd, qdd=qdd, cond_limit=1e9)
     assert 1e6 < fit.scaled_condition_number < 1e9
@@ -322,7 +334,7 @@ def test_identify_command_reports_and_writes_params(experiment, tmp_path, capsys
     import json
 
     d = json.loads(text)
-    assert set(d) == {"model", "samples", "condition_number", "base", "rms"} and d["samples"] == len(ex.t)
+    assert {"model", "samples", "condition_number", "base", "rms"} <= set(d) and d["samples"] == len(ex.t)
     beta_true = [sum(c * getattr(truth, k) for k, c in b["combination"].items()) for b in d["base"]]
     for b, bt in zip(d["base"], beta_true):
         assert set(b) == {"name", "combination", "value", "std"}

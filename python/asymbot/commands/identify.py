@@ -50,6 +50,7 @@ def run(args: argparse.Namespace) -> int:
     except ImportError as exc:
         print(f"asymbot identify: error: {exc}", file=sys.stderr)
         return 2
+    from ..errors import AsymbotError
     from ..mechanism import Mechanism
     from ..params import Params
     from ._common import load_params
@@ -59,14 +60,20 @@ def run(args: argparse.Namespace) -> int:
     prior_name = args.prior or args.params or "Table 1"
     log = read_log(args.data)
     # an error about one sample (outside the workspace, …) names its line of the file
-    ident = log.locate(lambda: fit(
-        log.t, log.arrays["q"], log.arrays["tau"], qd=log.arrays.get("qd"), qdd=log.arrays.get("qdd"),
-        mech=Mechanism(params), model=args.model, friction=not args.no_friction, method=args.method,
-        bounds=None if args.no_bounds else "physical", cutoff=args.cutoff, decimate=args.decimate,
-        cond_limit=args.cond_limit, prior=prior,
-    ))
+    try:
+        ident = log.locate(lambda: fit(
+            log.t, log.arrays["q"], log.arrays["tau"], qd=log.arrays.get("qd"), qdd=log.arrays.get("qdd"),
+            mech=Mechanism(params), model=args.model, friction=not args.no_friction, method=args.method,
+            bounds=None if args.no_bounds else "physical", cutoff=args.cutoff, decimate=args.decimate,
+            cond_limit=args.cond_limit, prior=prior,
+        ))
+    except AsymbotError as exc:
+        if getattr(exc, "index", None) is not None:
+            raise
+        raise type(exc)(f"{args.data}: {exc}") from None  # what the log as a whole lacks
+    # the verdict: the physical robot, or the reason there is none, whatever is printed or written
+    identified = ident.params()
     if args.out:
-        identified = ident.params()
         try:
             report = write_report(args.out, ident, args.data, prior_name, params_written=True)
             toml = os.path.join(args.out, "identified.toml")
@@ -74,6 +81,7 @@ def run(args: argparse.Namespace) -> int:
                 f"identified by asymbot identify from {args.data} ({ident.model} model, {ident.samples} samples)",
                 f"{', '.join(ident.needs_prior())} from the prior ({prior_name}); geometry and g from "
                 f"{args.params or 'Table 1'}",
+                *(f"note: {n}" for n in ident.notes()),
             ])
         except OSError as exc:
             print(f"asymbot identify: error: cannot write to {args.out}: {exc.strerror or exc}", file=sys.stderr)
@@ -84,6 +92,8 @@ def run(args: argparse.Namespace) -> int:
         print(ident.table())
         print(f"\ncondition number {ident.condition_number:.4g} (SI), {ident.scaled_condition_number:.4g} "
               f"(unit-norm columns); residual RMS {', '.join(f'{r:.4g}' for r in ident.rms)}")
+        for note in ident.notes():
+            print(f"note: {note}")
         if args.out:
             print(f"wrote {report}, {toml}")
     return 0

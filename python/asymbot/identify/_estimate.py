@@ -11,13 +11,17 @@ it:
    (order 8 Butterworth at 0.8 times the decimated Nyquist frequency), then decimation by
    ``decimate``. The same linear filter on both sides keeps τ = Y_β·β exact, whatever it
    removes (noise, the torque ripple of Coulomb friction steps).
-4. Least squares on the stacked rows: ordinary (``method="ols"``), or weighted by the
-   per-joint noise σ_j estimated from the ordinary residuals (``"wls"``), optionally with
-   the physical bounds (``bounds="physical"``: β ≥ 0 where every coefficient of the base
-   parameter is ≥ 0, ``scipy.optimize.lsq_linear``).
+4. The checks of :mod:`._verdict`: a log where nothing moves, a joint stands still, or that is
+   too short is refused, naming the cause; so are data that cannot tell base parameters apart.
+5. Least squares on the stacked rows: ordinary (``method="ols"``), or weighted by the
+   per-joint noise σ_j estimated from the ordinary residuals (``"wls"``), for the standard
+   parameters π: those the data cannot identify held at the prior, the others fitted,
+   with the physical bounds (``bounds="physical"``: every mass, inertia and friction
+   coefficient ≥ 0, by ``scipy.optimize.lsq_linear``); the base parameters β = C·π.
 
-It reports β̂ with standard deviations σ = √diag(σ̂² (WᵀW)⁻¹), the condition number of the
-weighted base regressor W, and the per-joint residual RMS.
+It reports β̂ with standard deviations σ = √diag(σ̂² (W_Fᵀ W_F)⁻¹) over the parameters F not
+held at a bound, the condition number of the weighted base regressor W, and the per-joint
+residual RMS.
 """
 
 from __future__ import annotations
@@ -33,10 +37,11 @@ import scipy.signal
 
 from ..errors import AsymbotError, ParameterError
 from ..mechanism import Mechanism
-from ..params import PI_NAMES, Params
+from ..params import FIELD_DOCS, PI_NAMES, Params
 from ..trajectories import derivatives
 from ..types import Model, check_model
 from ._base import Base, base_parameters
+from ._verdict import REMEDY, ActiveBound, check_conditioning, check_equations, check_length, check_motion
 
 __all__ = ["COND_LIMIT", "Identification", "bandwidth", "check_samples", "fit"]
 
@@ -146,21 +151,45 @@ def _parallel(x: np.ndarray, factor: int) -> np.ndarray:
     return scipy.signal.sosfiltfilt(sos, x, axis=0)[::factor]
 
 
+def _prior(params: Params, prior: Params | Mapping[str, float] | None) -> Params:
+    """The prior as a :class:`Params`: ``params`` (the fitted mechanism's) with ``prior``'s
+    standard parameters (all of them for a :class:`Params`, the given ones for a mapping)."""
+    if prior is None or isinstance(prior, Params):
+        return params if prior is None else params.with_pi(prior.pi())
+    given = {k: float(v) for k, v in prior.items()}
+    unknown = sorted(set(given) - set(PI_NAMES))
+    if unknown:
+        raise ParameterError(f"prior: unknown parameter(s) {', '.join(unknown)} (expected names of PI_NAMES)")
+    return params.replace(**given)
+
+
+def _fixed(base: Base, prior: Params) -> tuple[np.ndarray, np.ndarray]:
+    """π with the standard parameters kept as base columns at 0 and the others (regrouped,
+    absent) at the prior's values, and the base parameters that gives, C·π: the lowest each
+    base parameter can be with its own standard parameter ≥ 0."""
+    fixed = prior.pi()
+    fixed[list(base.columns)] = 0.0
+    return fixed, base.combination @ fixed
+
+
 @dataclass(frozen=True, eq=False)
 class Identification:
     """The result of :func:`fit`.
 
     ``beta`` (B,) the estimated base parameters (names and combinations in ``base``), ``std``
-    their standard deviations, ``relative_std`` in % of |β̂|; ``condition_number`` of the
-    weighted base regressor W (SI units, rows divided by the joints' noise σ), and
-    ``scaled_condition_number`` of W with unit-norm columns (the one ``cond_limit`` bounds);
-    ``rms`` the per-joint residual RMS (N, N·m, N·m) of the fitted, filtered torques; ``sigma``
-    the per-joint noise σ of the weighting; ``samples`` the samples of the log, ``equations``
-    the rows of W (one per joint and decimated sample, less those near a joint's standstill);
-    ``at_bound`` the base parameters the physical bounds hold at 0; ``cutoff`` (Hz) and
-    ``decimate`` the filters used, ``derived`` whether q̇, q̈ were derived from q.
-    ``t``, ``tau`` and ``tau_fit`` are the filtered, decimated times and torques and their fit
-    (for the figures).
+    their standard deviations (NaN for those held at a bound), ``relative_std`` in % of |β̂|;
+    ``pi`` (16,) the standard parameters they come from (:data:`~asymbot.params.PI_NAMES`),
+    with those the data cannot identify at the ``prior``'s values; ``active`` the physical
+    bounds that hold (:class:`ActiveBound`, each with its :meth:`~ActiveBound.note`),
+    ``at_bound`` their base parameters. ``condition_number`` of the weighted base regressor W
+    (SI units, rows divided by the joints' noise σ), and ``scaled_condition_number`` of W with
+    unit-norm columns (the one ``cond_limit`` bounds); ``rms`` the per-joint residual RMS (N,
+    N·m, N·m) of the fitted, filtered torques; ``sigma`` the per-joint noise σ of the
+    weighting; ``samples`` the samples of the log, ``equations`` the rows of W (one per joint
+    and decimated sample, less those near a joint's standstill); ``cutoff`` (Hz) and
+    ``decimate`` the filters used, ``derived`` whether q̇, q̈ were derived from q. ``t``,
+    ``tau`` and ``tau_fit`` are the filtered, decimated times and torques and their fit (for
+    the figures).
     """
 
     base: Base
@@ -178,11 +207,12 @@ class Identification:
     cutoff: float
     decimate: int
     derived: bool
-    at_bound: tuple[str, ...]
+    pi: np.ndarray
+    active: tuple[ActiveBound, ...]
+    prior: Params
     t: np.ndarray = field(repr=False)
     tau: np.ndarray = field(repr=False)
     tau_fit: np.ndarray = field(repr=False)
-    prior: Params | Mapping[str, float] | None = field(default=None, repr=False)
 
     @property
     def model(self) -> Model:
@@ -193,9 +223,14 @@ class Identification:
         return self.base.names
 
     @property
+    def at_bound(self) -> tuple[str, ...]:
+        """The base parameters whose standard parameter is held at its bound 0."""
+        return tuple(b.base for b in self.active)
+
+    @property
     def relative_std(self) -> np.ndarray:
-        """σ / |β̂| in % (inf where β̂ = 0)."""
-        with np.errstate(divide="ignore"):
+        """σ / |β̂| in % (inf where β̂ = 0, NaN at a bound)."""
+        with np.errstate(divide="ignore", invalid="ignore"):
             return 100.0 * self.std / np.abs(self.beta)
 
     def predict(self, q, qd, qdd) -> np.ndarray:
@@ -207,54 +242,49 @@ class Identification:
         those absent from the model (or from the fit)."""
         return tuple(n for n in PI_NAMES if n in self.base.regrouped or n in self.base.absent)
 
+    def notes(self) -> list[str]:
+        """One line per active bound (:meth:`ActiveBound.note`)."""
+        return [b.note() for b in self.active]
+
     def params(self, prior: Params | Mapping[str, float] | None = None) -> Params:
         """A :class:`Params` for the other commands: the geometry, g and v_eps of the fitted
-        mechanism, every standard parameter the base parameters determine once the others
-        (:meth:`needs_prior`) are taken from ``prior`` (a :class:`Params`, e.g. the nominal
-        robot, or a mapping of those names; by default the ``prior`` given to :func:`fit`).
-        Raises ``AsymbotError`` naming what is missing, or the standard parameter that comes
-        out negative."""
-        prior = self.prior if prior is None else prior
-        needed = self.needs_prior()
-        if isinstance(prior, Params):
-            given = dict(zip(PI_NAMES, prior.pi()))
-        else:
-            given = {k: float(v) for k, v in (prior or {}).items()}
-            unknown = sorted(set(given) - set(PI_NAMES))
-            if unknown:
-                raise ParameterError(f"prior: unknown parameter(s) {', '.join(unknown)} (expected names of PI_NAMES)")
-        missing = [n for n in needed if n not in given]
-        if missing:
-            raise AsymbotError(
-                f"the data identify {len(self.beta)} base parameters ({', '.join(self.names)}), not "
-                f"{', '.join(missing)}: they enter only in combination with others or not at all "
-                f"(docs/identification.md); pass prior= (a Params, e.g. the nominal robot, or a mapping "
-                f"of {', '.join(missing)})"
-            )
-        pi = np.zeros(len(PI_NAMES))
-        for n in needed:
-            pi[PI_NAMES.index(n)] = given[n]
-        # β = C π with C = [I | K] over (kept, the others): the kept ones follow from β
-        rest = self.beta - self.base.combination @ pi
-        pi[list(self.base.columns)] = rest
+        mechanism and the standard parameters :attr:`pi`. With ``prior`` (a :class:`Params`
+        or a mapping of standard parameter names), what the data cannot identify
+        (:meth:`needs_prior`) is taken from it instead and the others follow from β̂
+        (β = C·π), without the fit's bounds. Raises ``AsymbotError`` naming the standard
+        parameter that comes out negative (a fit without bounds, or another prior)."""
+        mech = self.base.mech
+        pi = self.pi
+        if prior is not None:
+            fixed, offset = _fixed(self.base, _prior(mech.params, prior))
+            kept = list(self.base.columns)
+            pi = fixed.copy()
+            free = self.beta - offset
+            # a parameter held at its bound comes back as 0 to round-off
+            free[(free < 0.0) & (free >= -1e-12 * (np.abs(self.beta) + np.abs(offset)))] = 0.0
+            pi[kept] = free
         negative = [(PI_NAMES[j], pi[j]) for j in range(len(pi)) if pi[j] < 0.0]
         if negative:
-            what = ", ".join(f"{n} = {v:.4g}" for n, v in negative)
+            what = ", ".join(f"{n} = {v:.4g} {FIELD_DOCS[n][0]}" for n, v in negative)
+            cause = (f"with this prior's {', '.join(self.needs_prior())}" if prior is not None else
+                     "without the physical bounds")
             raise AsymbotError(
-                f"the identified base parameters with this prior give {what} < 0: the prior's "
-                f"{', '.join(needed) or 'values'} do not fit the data, or the fit is poor (see relative_std)"
+                f"the identified base parameters {cause} give {what} < 0, not a physical robot: fit with "
+                f"bounds='physical' (without --no-bounds) and the prior, which keeps every mass, inertia and "
+                f"friction coefficient >= 0, or check the prior and the log (see relative_std)"
             )
-        return self.base.mech.params.with_pi(pi)
+        return mech.params.with_pi(pi)
 
     def rows(self) -> list[dict[str, Any]]:
-        """One dict per base parameter: name, combination, value, std, relative std (%)."""
+        """One dict per base parameter: name, combination, value, std, relative std (%)
+        (std and relative std None where the parameter is held at a bound)."""
         return [
             {
                 "name": name,
                 "combination": self.base.terms(i),
                 "value": float(self.beta[i]),
-                "std": float(self.std[i]),
-                "relative_std": float(self.relative_std[i]),
+                "std": None if math.isnan(self.std[i]) else float(self.std[i]),
+                "relative_std": None if math.isnan(self.std[i]) else float(self.relative_std[i]),
             }
             for i, name in enumerate(self.names)
         ]
@@ -265,22 +295,30 @@ class Identification:
             "model": self.model,
             "samples": self.samples,
             "condition_number": self.condition_number,
+            "scaled_condition_number": self.scaled_condition_number,
+            "equations": self.equations,
             "base": [{k: r[k] for k in ("name", "combination", "value", "std")} for r in self.rows()],
             "rms": [float(v) for v in self.rms],
+            "parameters": {n: float(v) for n, v in zip(PI_NAMES, self.pi)},
+            "from_prior": list(self.needs_prior()),
+            "bounds": [
+                {"parameter": b.parameter, "base": b.base, "unbounded": b.unbounded, "z": b.z, "note": b.note()}
+                for b in self.active
+            ],
         }
 
     def table(self) -> str:
-        """β̂ ± σ as a markdown table."""
+        """β̂ ± σ as a markdown table (a parameter held at a bound marked, its σ a dash)."""
         lines = [
             "| base parameter | = | estimate | σ | σ / \\|β̂\\| |",
             "|---|---|---|---|---|",
         ]
         for i, r in enumerate(self.rows()):
-            mark = " (at bound)" if r["name"] in self.at_bound else ""
-            lines.append(
-                f"| {r['name']} | {self.base.describe(i)} | {r['value']:.6g}{mark} | {r['std']:.3g} | "
-                f"{r['relative_std']:.3g} % |"
-            )
+            if r["std"] is None:
+                value, std, rel = f"{r['value']:.6g} (at bound)", "—", "—"
+            else:
+                value, std, rel = f"{r['value']:.6g}", f"{r['std']:.3g}", f"{r['relative_std']:.3g} %"
+            lines.append(f"| {r['name']} | {self.base.describe(i)} | {value} | {std} | {rel} |")
         return "\n".join(lines)
 
 
@@ -293,19 +331,37 @@ def _slow(qd: np.ndarray, min_speed: np.ndarray, decimate: int) -> np.ndarray:
     return np.stack([np.convolve(slow[:, j], kernel, mode="same") > 0 for j in range(3)], axis=1)
 
 
-def _unidentifiable(w: np.ndarray, names: tuple[str, ...], limit: float) -> tuple[float, list[str]]:
-    """Condition number of w with unit-norm columns, and the base parameters that its
-    directions weaker than 1/limit are made of (all-zero columns first)."""
-    norms = np.linalg.norm(w, axis=0)
-    zero = norms <= 1e-300
-    if zero.any():
-        return math.inf, [n for n, z in zip(names, zero) if z]
-    _, s, vt = np.linalg.svd(w / norms, full_matrices=False)
-    cond = float(s[0] / s[-1]) if s[-1] > 0 else math.inf
-    weak = vt[s * limit < s[0]]
-    # a base parameter is named if it carries a sizeable share of a weak direction
-    involved = np.any(np.abs(weak) > 0.2, axis=0) if weak.size else np.zeros(len(names), dtype=bool)
-    return cond, [n for n, b in zip(names, involved) if b]
+def _covariance(w: np.ndarray, bw: np.ndarray, beta: np.ndarray, free: np.ndarray) -> np.ndarray:
+    """σ̂² (W_Fᵀ W_F)⁻¹ on the free columns F (σ̂² the residual variance with as many degrees
+    of freedom as equations less free parameters), NaN in the rows and columns of the others."""
+    nb = len(beta)
+    s2 = float(np.sum((bw - w @ beta) ** 2) / (len(bw) - int(free.sum())))
+    cov = np.full((nb, nb), np.nan)
+    cov[np.ix_(free, free)] = s2 * np.linalg.inv(w[:, free].T @ w[:, free])
+    return cov
+
+
+def _solve(w: np.ndarray, bw: np.ndarray, lower: np.ndarray | None,
+           base: Base) -> tuple[np.ndarray, np.ndarray, dict[int, ActiveBound]]:
+    """Least squares W β ≈ bw, with β >= ``lower`` if given (BVLS,
+    ``scipy.optimize.lsq_linear``): β̂, its covariance (conditional on the bounds that hold)
+    and those bounds by base parameter index."""
+    nb = w.shape[1]
+    beta = np.linalg.lstsq(w, bw, rcond=None)[0]
+    everything = np.ones(nb, dtype=bool)
+    cov = _covariance(w, bw, beta, everything)
+    if lower is None or np.all(beta >= lower):
+        return beta, cov, {}
+    sol = scipy.optimize.lsq_linear(w, bw, bounds=(lower, np.full(nb, np.inf)), method="bvls")
+    at = sol.active_mask < 0
+    bounded = np.where(at, lower, np.maximum(sol.x, lower))
+    std = np.sqrt(np.diag(cov))
+    active = {
+        int(i): ActiveBound(PI_NAMES[base.columns[i]], base.names[i], float(beta[i] - lower[i]),
+                            float((beta[i] - lower[i]) / std[i]))
+        for i in np.flatnonzero(at)
+    }
+    return bounded, _covariance(w, bw, bounded, ~at), active
 
 
 def fit(
@@ -339,14 +395,20 @@ def fit(
     5 cut-offs, so that the parallel filter passes twice the cut-off). Samples within 2/cutoff
     s of either end are left out (the filters' edge effects).
 
-    Raises ``AsymbotError`` (a ``ValueError``) for NaN rows (named), a t that does not
-    increase or is not uniform, too few samples for the base parameters, and data that
-    cannot identify some base parameter: the condition number of the column-scaled weighted
-    base regressor above ``cond_limit`` (default :data:`COND_LIMIT`), naming the base
-    parameters of its weak directions.
+    What the data cannot identify (:meth:`Identification.needs_prior`: M, and I_CE, I_par in
+    the distributed model) is held at ``prior``'s values: a :class:`Params`, or a mapping of
+    standard parameter names completing ``mech``'s parameters; by default ``mech``'s own
+    (Table 1 for ``mech=None``). The others are fitted: with ``bounds="physical"`` each is
+    >= 0 (masses, inertias, friction coefficients), so that :attr:`Identification.pi` is a
+    physical robot; a bound that holds is reported (:attr:`Identification.active`).
 
-    ``prior`` (a :class:`Params` or a mapping of standard parameters) supplies, in
-    :meth:`Identification.params`, what the data cannot identify.
+    Raises ``AsymbotError`` (a ``ValueError``), naming the cause and what to do, for NaN rows
+    (named), a t that does not increase or is not uniform, a log where nothing moves or a
+    joint stands still (:func:`~asymbot.identify._verdict.check_motion`), one too short
+    (a joint that does not go back and forth, too few samples for the filters, too few
+    equations), and data that cannot identify some base parameter: the condition number of
+    the column-scaled weighted base regressor above ``cond_limit`` (default
+    :data:`COND_LIMIT`), naming the base parameters it cannot tell apart.
     """
     model = check_model(model)
     if method not in ("ols", "wls"):
@@ -357,11 +419,13 @@ def fit(
         raise ValueError(f"cond_limit must be > 1, got {cond_limit}")
     if mech is None or not isinstance(mech, Mechanism):
         mech = Mechanism(Params.coerce(mech))
+    prior_params = _prior(mech.params, prior)
     t, q, tau, qd, qdd = _checked(t, q, tau, qd, qdd)
     base = base_parameters(mech, model, friction=friction)
     n, nb = t.size, len(base)
     if n < 2:
-        raise AsymbotError(f"{n} sample(s): too few for the {nb} base parameters of the {model} model")
+        raise AsymbotError(f"the log has {n} sample(s): too short for the {nb} base parameters of the {model} "
+                           f"model: {REMEDY}")
     steps = np.diff(t)
     dt = float(np.median(steps))
     jitter = np.abs(steps - dt) / dt
@@ -371,6 +435,7 @@ def fit(
             f"t is not uniformly sampled: the step before sample {i} is {steps[i - 1]:.6g} s, the median "
             f"{dt:.6g} s (more than {100 * UNIFORM_TOL:g} % apart): resample the log onto a uniform grid"
         )
+    still = check_motion(t, q, friction)
     fs = 1.0 / dt
     derive = qd is None
     if cutoff is None:
@@ -383,13 +448,7 @@ def fit(
         raise ValueError(f"decimate must be an integer >= 1, got {decimate!r}")
     decimate = int(decimate)
     edge = int(math.ceil(2.0 / cutoff * fs))
-    need = 2 * edge + decimate * nb
-    if n < need:
-        raise AsymbotError(
-            f"{n} samples are too few for the {nb} base parameters of the {model} model: with the "
-            f"filters' edges ({edge} samples each end at cutoff {cutoff:g} Hz) and decimation by {decimate} "
-            f"it needs at least {need}"
-        )
+    check_length(n, fs, cutoff, edge, decimate, nb, model)
     if derive:
         q, qd, qdd = _derivatives(t, q, cutoff)
     slow = MIN_SPEED * np.max(np.abs(qd), axis=0) if min_speed is None else np.asarray(min_speed, dtype=float)
@@ -409,7 +468,8 @@ def fit(
     a = yf[use]
     b = tauf[use]
     joint = np.nonzero(use)[1]
-    # noise per joint from the ordinary residuals (dof shared out over the joints)
+    check_equations(b.size, nb, float(t[-1] - t[0]))
+    # noise per joint from the ordinary residuals
     beta = np.linalg.lstsq(a, b, rcond=None)[0]
     res = b - a @ beta
     dof = b.size - nb
@@ -423,37 +483,24 @@ def fit(
         weights = np.ones_like(b)
     w = a * weights[:, None]
     bw = b * weights
-    scaled_cond, weak = _unidentifiable(w, base.names, cond_limit)
-    if scaled_cond > cond_limit:
-        excess = "infinitely" if math.isinf(scaled_cond) else f"{scaled_cond / cond_limit:.3g} times"
-        raise AsymbotError(
-            f"the data cannot identify base parameter(s) {', '.join(weak)} of the {model} model: the "
-            f"column-scaled weighted base regressor has condition number {scaled_cond:.3g}, {excess} the "
-            f"limit {cond_limit:.3g} (fit(..., cond_limit=...); docs/identification.md): excite the motions "
-            "they act on"
-        )
-    beta = np.linalg.lstsq(w, bw, rcond=None)[0]
-    at_bound: tuple[str, ...] = ()
-    if bounds == "physical":
-        lower = np.where(np.all(base.combination >= 0.0, axis=1), 0.0, -np.inf)
-        if np.any(beta < lower):
-            sol = scipy.optimize.lsq_linear(w, bw, bounds=(lower, np.full(nb, np.inf)), method="bvls")
-            beta = sol.x
-            at_bound = tuple(nm for nm, v, lo in zip(base.names, beta, lower) if lo == 0.0 and v <= 0.0)
-    fitted = w @ beta
-    s2 = float(np.sum((bw - fitted) ** 2) / dof)
-    cov = s2 * np.linalg.inv(w.T @ w)
+    scaled_cond = check_conditioning(w, base.names, cond_limit, still, model)
+    # π: the kept standard parameters fitted, the others at the prior (β = C π); with bounds,
+    # every kept one >= 0, i.e. β >= C π_fixed
+    fixed, lower = _fixed(base, prior_params)
+    beta, cov, active = _solve(w, bw, lower if bounds == "physical" else None, base)
+    pi = fixed.copy()
+    pi[list(base.columns)] = beta - lower
+    if active:
+        pi[[base.columns[i] for i in active]] = 0.0  # exactly at the bound
     tau_fit = yf @ beta
     rms = np.sqrt(np.bincount(joint, (b - a @ beta) ** 2, minlength=3) / np.maximum(counts, 1))
     s = np.linalg.svd(w, compute_uv=False)
-    for arr in (beta, cov, rms, sigma, tf, tauf, tau_fit):
-        arr.setflags(write=False)
     std = np.sqrt(np.diag(cov))
-    std.setflags(write=False)
+    for arr in (beta, cov, std, rms, sigma, tf, tauf, tau_fit, pi):
+        arr.setflags(write=False)
     return Identification(
         base=base, beta=beta, std=std, covariance=cov, condition_number=float(s[0] / s[-1]),
         scaled_condition_number=scaled_cond, rms=rms, sigma=sigma, samples=n, equations=int(b.size), method=method,
-        bounds=bounds,
-        cutoff=cutoff, decimate=decimate, derived=derive, at_bound=at_bound, t=tf, tau=tauf, tau_fit=tau_fit,
-        prior=prior,
+        bounds=bounds, cutoff=cutoff, decimate=decimate, derived=derive, pi=pi,
+        active=tuple(active.values()), prior=prior_params, t=tf, tau=tauf, tau_fit=tau_fit,
     )

@@ -45,6 +45,10 @@ __all__ = ["HOME", "Excitation", "ExcitationLimits", "excitation"]
 #: The home pose (m, rad, rad): where the default excitation starts and ends.
 HOME = (0.0, math.pi / 4, math.pi / 4)
 
+#: The default duration (s) and fundamental frequency (Hz) of an excitation trajectory.
+DURATION = 10.0
+BASE_FREQUENCY = 0.5
+
 #: Points of the optimiser's grid per period of the top harmonic.
 GRID = 20
 
@@ -201,9 +205,9 @@ def _optimise(prob: _Problem, direction: np.ndarray, maxiter: int) -> np.ndarray
 def excitation(
     mech: Mechanism | None = None,
     *,
-    duration: float = 10.0,
+    duration: float = DURATION,
     harmonics: int = 5,
-    base_frequency: float = 0.5,
+    base_frequency: float = BASE_FREQUENCY,
     limits: ExcitationLimits | None = None,
     tolerances: Tolerances | None = None,
     start: Sequence[float] = HOME,
