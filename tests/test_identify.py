@@ -275,8 +275,8 @@ def test_a_mirror_symmetric_motion_cannot_separate_the_central_limb() -> None:
         qd[:, 2] += 7 * eps * np.cos(7 * t)
         qdd[:, 2] -= 49 * eps * np.sin(7 * t)
         tau = mech.inverse_dynamics(q, qd, qdd, model="distributed")
-        with pytest.raises(AsymbotError, match=r"^the log cannot tell m4R, m5R and m6R apart \(along its motion they act "
-                           r"on the torques only together\) in the distributed model \(the base regressor's "
+        with pytest.raises(AsymbotError, match=r"^the log cannot tell m4R, m5R and m6R apart \(along its motion they "
+                           r"act on the torques only together\) in the distributed model \(the base regressor's "
                            r"condition number is " + match + r" with unit-norm columns, above the limit 1e\+06"):
             identify.fit(t, q, tau, qd=qd, qdd=qdd)
     fit = identify.fit(t, q, tau, qd=qd, qdd=qdd, cond_limit=1e9)
@@ -379,3 +379,165 @@ def test_identify_command_names_bad_logs(experiment, tmp_path, capsys) -> None:
         bad.write_text("\n".join(lines) + "\n")
         code, _, err = run_cli(capsys, "identify", "--data", str(bad))
         assert code == 2 and re.search(match, err), (name, err)
+
+
+# --------------------------------------------------------------------------------------------
+# the README's experiment: one verdict with and without --out, physical estimates, bad logs
+
+
+@pytest.fixture(scope="module")
+def readme():
+    """The README's experiment: a one-start excitation, the robot p.replace(m3=0.5, fv1=2.0,
+    fc2=0.05) (Table 1 has no friction: fv2, fv3, fc1, fc3 are 0), τ from the distributed
+    model."""
+    p = asymbot.Params.paper()
+    ex = identify.excitation(asymbot.Mechanism(p), starts=1)
+    robot = p.replace(m3=0.5, fv1=2.0, fc2=0.05)
+    tau = asymbot.Mechanism(robot).inverse_dynamics(ex.q, ex.qd, ex.qdd, model="distributed")
+    return ex, robot, tau
+
+
+def identify_both(capsys, tmp_path, log, *extra: str):
+    """``asymbot identify`` on ``log`` without and with ``--out``: (code, stdout, stderr) of each
+    and the output directory (named after the log and the options)."""
+    plain = run_cli(capsys, "identify", "--data", str(log), *extra)
+    out = tmp_path / "-".join(["out", log.stem, *(e.strip("-") for e in extra)])
+    written = run_cli(capsys, "identify", "--data", str(log), *extra, "--out", str(out))
+    return plain, written, out
+
+
+def test_readme_experiment_gives_one_verdict_with_and_without_out(readme, tmp_path, capsys) -> None:
+    import json
+
+    ex, robot, tau = readme
+    log = tmp_path / "readme.csv"
+    write_log(log, ex.t, ex.q, tau)
+    (code, text, err), (code_out, text_out, err_out), out = identify_both(capsys, tmp_path, log, "--json")
+    assert code == code_out == 0 and err == err_out == ""
+    d, d_out = json.loads(text), json.loads(text_out)
+    assert d.keys() == d_out.keys()
+    assert [b["parameter"] for b in d["bounds"]] == [b["parameter"] for b in d_out["bounds"]]
+    identified = asymbot.Params.from_toml(str(out / "identified.toml"))
+    # the full physical set, close to the true robot: within 0.03 % measured (I_AC), 1e-3 asserted;
+    # the friction it does not have within 3e-5 N (fc1) measured, 1e-4 asserted
+    for name, true in zip(PI_NAMES, robot.pi()):
+        got = getattr(identified, name)
+        assert got >= 0.0 and d["parameters"][name] == pytest.approx(got, rel=1e-9, abs=1e-15), name
+        assert abs(got - true) <= (1e-3 * true if true else 1e-4), (name, got, true)
+    # the bounds that hold are the friction the robot does not have, each reported as such
+    held = {b["parameter"] for b in d["bounds"]}
+    assert held and held <= {"fv2", "fv3", "fc1", "fc3"}
+    for b in d["bounds"]:
+        assert b["z"] > -3 and "within the noise of 0" in b["note"] and getattr(identified, b["parameter"]) == 0.0
+        assert next(r for r in d["base"] if r["name"] == b["base"])["std"] is None
+    code, text, _ = run_cli(capsys, "identify", "--data", str(log))
+    assert code == 0
+    for name in held:
+        assert re.search(rf"^\| {name} \| {name} \| 0 \(at bound\) \| — \| — \|$", text, re.M)
+        assert re.search(rf"^note: {name} is held at its bound 0 \(the fit without bounds gives -?\d", text, re.M)
+    assert "note: " in (out / "report.md").read_text() and "# note: " in (out / "identified.toml").read_text()
+
+
+def test_a_bound_the_data_push_against_is_reported_as_suspect(readme) -> None:
+    """A prior whose I_CE (not identifiable) is too large for the data: m1 = m1R - 44.44 I_CE
+    would be negative; it is held at 0 and the note says the model or the log is suspect."""
+    ex, robot, tau = readme
+    prior = asymbot.Params.paper().replace(I_CE=0.01)  # 44.44 I_CE = 0.44 kg > m1R = 0.30 kg
+    fit = identify.fit(ex.t, ex.q, tau, prior=prior)
+    m1 = next(b for b in fit.active if b.parameter == "m1")
+    assert m1.base == "m1R" and "m1R" in fit.at_bound
+    assert m1.unbounded == pytest.approx(robot.m1 + 4 / robot.a2**2 * (robot.I_CE - 0.01), rel=1e-3)
+    assert m1.z < -100 and "the data push it well below zero" in m1.note() and "suspect" in m1.note()
+    i = fit.names.index("m1R")
+    assert np.isnan(fit.std[i]) and fit.beta[i] == pytest.approx(4 / robot.a2**2 * 0.01)
+    assert fit.pi[PI_NAMES.index("m1")] == 0.0 and fit.params().I_CE == 0.01 and np.all(fit.params().pi() >= 0)
+    # without bounds the same data give m1 < 0: not a result
+    free = identify.fit(ex.t, ex.q, tau, prior=prior, bounds=None)
+    with pytest.raises(AsymbotError, match=r"without the physical bounds give m1 = -0\.14\d* kg, .* < 0, not a "
+                       r"physical robot"):
+        free.params()
+
+
+def still_logs(ex, robot) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """(q, τ) of logs where nothing moves, only q1 moves, q3 stands still (the others as in
+    the excitation), over the excitation's 10 s."""
+    mech = asymbot.Mechanism(robot)
+    home = np.broadcast_to(ex.q[0], ex.q.shape)
+    logs = {}
+    for name, moving in (("nothing", ()), ("q1-only", (0,)), ("q3-still", (0, 1))):
+        q, qd, qdd = home.copy(), np.zeros_like(ex.qd), np.zeros_like(ex.qdd)
+        for j in moving:
+            q[:, j], qd[:, j], qdd[:, j] = ex.q[:, j], ex.qd[:, j], ex.qdd[:, j]
+        logs[name] = (q, mech.inverse_dynamics(q, qd, qdd, model="distributed"))
+    return logs
+
+
+def test_bad_logs_are_named_by_cause_with_and_without_out(readme, tmp_path, capsys) -> None:
+    ex, robot, tau = readme
+    cases = {name: (ex.t, q, t_) for name, (q, t_) in still_logs(ex, robot).items()}
+    cases["short"] = (ex.t[:201], ex.q[:201], tau[:201])  # 0.2 s
+    causes = {
+        "nothing": r"nothing moves in the log: over its 10 s no joint moves by 1 mm \(q1\) or 0\.01 rad \(q2, q3\) "
+                   r"\(q1 by 0 m, q2 by 0 rad, q3 by 0 rad\)",
+        "q1-only": r"q2 and q3 stand still in the log \(q2 moves by 0 rad, q3 moves by 0 rad over 10 s\) while q1 "
+                   r"moves: the friction of their actuators \(fv2, fc2, fv3, fc3\) cannot be identified",
+        "q3-still": r"q3 stands still in the log \(q3 moves by 0 rad over 10 s\) while q1 and q2 move: the friction "
+                    r"of its actuator \(fv3, fc3\)",
+        "short": r"the log is too short: in its 0\.2 s no joint goes back and forth \(reversals of direction: "
+                 r"q1 0, q2 0, q3 0; each joint needs at least 2, as in one 2 s period",
+    }
+    for name, (t, q, tau_) in cases.items():
+        log = tmp_path / f"{name}.csv"
+        write_log(log, t, q, tau_)
+        for code, text, err in identify_both(capsys, tmp_path, log)[:2]:
+            assert code == 2 and text == "", name
+            assert re.fullmatch(rf"asymbot identify: error: {re.escape(str(log))}: {causes[name]}.*asymbot excite "
+                                r"--out traj\.csv writes one: 10 s, 5 periods of 2 s; run it whole\)\n", err), err
+        assert not (tmp_path / f"out-{name}").exists()  # nothing written
+        with pytest.raises(AsymbotError, match="^" + causes[name]):
+            identify.fit(t, q, tau_)
+
+
+def test_a_short_log_is_physical_or_refused(readme, tmp_path, capsys) -> None:
+    """Prefixes of the README's log with encoder quantisation and 1 % torque noise: each either
+    refused as too short or identified with every standard parameter >= 0 (the fit without
+    bounds gives negative friction for the robot's absent friction from 2 s on: refused as a
+    result)."""
+    import json
+
+    ex, _, tau = readme
+    q, tau_m = measured(ex, tau)
+    verdicts = {}
+    for duration in (0.2, 0.5, 1.0, 2.0, 3.0):
+        n = int(round(duration * 1000)) + 1
+        try:
+            fit = identify.fit(ex.t[:n], q[:n], tau_m[:n])
+        except AsymbotError as exc:
+            assert re.match(r"(the log is too short|q\d( and q\d)? do(es)? not go back and forth)", str(exc))
+            verdicts[duration] = "refused"
+        else:
+            assert np.all(fit.pi >= 0.0) and np.all(fit.params().pi() >= 0.0)
+            verdicts[duration] = "physical"
+    assert verdicts == {0.2: "refused", 0.5: "refused", 1.0: "refused", 2.0: "physical", 3.0: "physical"}
+    log = tmp_path / "two.csv"
+    write_log(log, ex.t[:2001], q[:2001], tau_m[:2001])
+    plain, written, out = identify_both(capsys, tmp_path, log, "--json")
+    assert plain[0] == written[0] == 0
+    for text in (plain[1], written[1]):
+        assert all(v >= 0.0 for v in json.loads(text)["parameters"].values())
+    assert np.all(asymbot.Params.from_toml(str(out / "identified.toml")).pi() >= 0.0)
+    plain, written, out = identify_both(capsys, tmp_path, log, "--no-bounds")
+    for code, text, err in (plain, written):
+        assert code == 2 and text == "" and re.search(r"without the physical bounds give .* < 0, not a physical", err)
+    assert not out.exists()
+
+
+def test_reversals_count_back_and_forth_above_the_noise() -> None:
+    from asymbot.identify._verdict import reversals
+
+    t = np.linspace(0.0, 3.0, 3001)
+    x = np.sin(2 * np.pi * t)  # 3 periods: 6 extremes, each a reversal
+    assert reversals(x, 0.1) == 6
+    rng = np.random.default_rng(0)
+    assert reversals(x + 0.02 * rng.uniform(-1, 1, t.size), 0.1) == 6
+    assert reversals(t, 0.1) == 0 and reversals(0.02 * rng.uniform(-1, 1, t.size), 0.1) == 0

@@ -17,11 +17,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="identify the base parameters (masses, inertias, friction) from a log of q and tau",
         description="Read a CSV log with the columns t, q1..q3, tau1..tau3 (optionally qd1..qd3 and qdd1..qdd3; "
         "units in brackets allowed, SI units) and fit the base parameters by weighted least squares after "
-        "the IDIM-LS filtering and decimation. Prints the estimates with their standard deviations; with "
+        "the IDIM-LS filtering and decimation, every mass, inertia and friction coefficient >= 0. Prints the "
+        "estimates with their standard deviations and a note for each parameter held at its bound; with "
         "--out writes report.md, torque.png, residuals.png and identified.toml (for --params of the other "
         "commands). The geometry and g come from --params; what the log cannot identify (M, and in the "
         "distributed model I_CE and I_par, which regroup onto the masses) comes from --prior, by default the "
-        "--params file (Table 1).",
+        "--params file (Table 1). A log that cannot identify the robot (nothing moves, an actuator stands "
+        "still, too short, base parameters it cannot tell apart) is refused with the cause, exit code 2, "
+        "with or without --out.",
     )
     parser.add_argument("--data", required=True, metavar="LOG.csv", help="the measured log")
     parser.add_argument("--params", metavar="FILE.toml", help="geometry and g (SI units); Table 1 if omitted")
@@ -31,7 +34,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="values of what the data cannot identify (default: the --params file)")
     parser.add_argument("--method", choices=("wls", "ols"), default="wls",
                         help="weighted (per-joint noise) or ordinary least squares (default wls)")
-    parser.add_argument("--no-bounds", action="store_true", help="no physical bounds (masses, inertias, friction >= 0)")
+    parser.add_argument("--no-bounds", action="store_true",
+                        help="fit without the physical bounds (masses, inertias, friction >= 0); an estimate that "
+                        "is not physical is then refused")
     parser.add_argument("--cutoff", type=float, metavar="HZ", help="cut-off of the derivative filter (default 4 x the "
                         "bandwidth of q)")
     parser.add_argument("--decimate", type=int, metavar="N", help="decimation factor (default: sampling rate / "

@@ -115,9 +115,12 @@ def write_report(out: str, ident: Identification, log: str, prior: str, params_w
         "",
         ident.table(),
         "",
-        "Standard deviations from the weighted residuals, σ = √diag(σ̂²(WᵀW)⁻¹); a relative σ "
-        "above 10 % means the log does not excite that combination well. The figures show every "
-        "filtered, decimated sample, those near a joint's standstill (left out of the fit) included.",
+        *(f"- note: {n}" for n in ident.notes()),
+        *([""] if ident.active else []),
+        "Standard deviations from the weighted residuals, σ = √diag(σ̂²(W_FᵀW_F)⁻¹) over the parameters F "
+        "not held at a bound; a relative σ above 10 % means the log does not excite that combination well. "
+        "The figures show every filtered, decimated sample, those near a joint's standstill (left out of the "
+        "fit) included.",
         "",
     ]
     needed = ident.needs_prior()

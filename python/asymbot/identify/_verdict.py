@@ -199,5 +199,5 @@ class ActiveBound:
             "the data push it well below zero, so the model (friction law, geometry, the prior's values of what the "
             "data cannot identify) or the log (units, signs, timing of q and tau) is suspect"
         )
-        return (f"{self.parameter}{within} is held at its bound 0: the fit without bounds puts it at "
-                f"{self.unbounded:.3g} {unit} ({self.z:+.2f} σ), {meaning}")
+        return (f"{self.parameter}{within} is held at its bound 0 (the fit without bounds gives "
+                f"{self.unbounded:.3g} {unit}, {self.z:+.2f} σ): {meaning}")
