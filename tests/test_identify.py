@@ -447,7 +447,8 @@ def test_a_bound_the_data_push_against_is_reported_as_suspect(readme) -> None:
     m1 = next(b for b in fit.active if b.parameter == "m1")
     assert m1.base == "m1R" and "m1R" in fit.at_bound
     assert m1.unbounded == pytest.approx(robot.m1 + 4 / robot.a2**2 * (robot.I_CE - 0.01), rel=1e-3)
-    assert m1.z < -100 and "the data push it well below zero" in m1.note() and "suspect" in m1.note()
+    assert m1.z < -100 and "the data push it well below zero" in m1.note()
+    assert all("is suspect" in note for note in fit.notes())  # the others it drags to 0 too
     i = fit.names.index("m1R")
     assert np.isnan(fit.std[i]) and fit.beta[i] == pytest.approx(4 / robot.a2**2 * 0.01)
     assert fit.pi[PI_NAMES.index("m1")] == 0.0 and fit.params().I_CE == 0.01 and np.all(fit.params().pi() >= 0)

@@ -40,8 +40,8 @@ REVERSALS = 2
 #: least half of :data:`STILL`), so that encoder noise does not count.
 HYSTERESIS = 0.05
 
-#: An active bound is suspect when the unbounded fit puts the parameter more than this many
-#: of its σ below zero.
+#: An active bound is suspect when the fit without bounds puts the parameter more than this
+#: many of its σ away from zero.
 SUSPECT_Z = 3.0
 
 #: What to do about a log that cannot identify the robot.
@@ -193,11 +193,13 @@ class ActiveBound:
         """One line: where the bound is, what the data say, what it means."""
         unit = FIELD_DOCS[self.parameter][0]
         within = f" (in {self.base})" if self.base != self.parameter else ""
-        meaning = (
-            "within the noise of 0: the robot has little of it, or the log excites it little"
-            if self.z >= -SUSPECT_Z else
-            "the data push it well below zero, so the model (friction law, geometry, the prior's values of what the "
-            "data cannot identify) or the log (units, signs, timing of q and tau) is suspect"
-        )
+        suspect = ("so the model (friction law, geometry, the prior's values of what the data cannot identify) or "
+                   "the log (units, signs, timing of q and tau) is suspect")
+        if abs(self.z) <= SUSPECT_Z:
+            meaning = "within the noise of 0: the robot has little of it, or the log excites it little"
+        elif self.z < 0:
+            meaning = f"the data push it well below zero, {suspect}"
+        else:
+            meaning = f"well above zero without bounds, it is held at 0 by the other bounds that hold, {suspect}"
         return (f"{self.parameter}{within} is held at its bound 0 (the fit without bounds gives "
                 f"{self.unbounded:.3g} {unit}, {self.z:+.2f} σ): {meaning}")
