@@ -445,7 +445,7 @@ def test_a_bound_the_data_push_against_is_reported_as_suspect(readme) -> None:
     prior = asymbot.Params.paper().replace(I_CE=0.01)  # 44.44 I_CE = 0.44 kg > m1R = 0.30 kg
     fit = identify.fit(ex.t, ex.q, tau, prior=prior)
     m1 = next(b for b in fit.active if b.parameter == "m1")
-    assert m1.base == "m1R" and "m1R" in fit.at_bound
+    assert isinstance(m1, identify.ActiveBound) and m1.base == "m1R" and "m1R" in fit.at_bound
     assert m1.unbounded == pytest.approx(robot.m1 + 4 / robot.a2**2 * (robot.I_CE - 0.01), rel=1e-3)
     assert m1.z < -100 and "the data push it well below zero" in m1.note()
     assert all("is suspect" in note for note in fit.notes())  # the others it drags to 0 too

@@ -5,9 +5,13 @@ torque.
   (:data:`PARAMETERS`), from the compiled core, for either model.
 * :func:`base_parameters` — the identifiable combinations β = C·π (:class:`Base`), computed
   numerically and checked against the regrouping rules of ``docs/identification.md``.
-* :func:`fit` — IDIM-LS: filtered derivatives, the parallel filter and decimation, ordinary,
-  weighted and physically bounded least squares (:class:`Identification`: β̂ ± σ, condition
-  number, residuals, ``params(prior=...)``, ``predict``).
+* :func:`fit` — IDIM-LS: filtered derivatives, the parallel filter and decimation, ordinary
+  or weighted least squares for the standard parameters π within the physical bounds (every
+  mass, inertia and friction coefficient ≥ 0; what the data cannot identify held at the
+  prior), reported as base parameters (:class:`Identification`: β̂ ± σ, π̂, the bounds that
+  hold as :class:`ActiveBound` with a note each, condition number, residuals, ``params()``,
+  ``predict``). A log that cannot identify the robot (nothing moves, an actuator stands
+  still, too short, base parameters it cannot tell apart) is refused naming the cause.
 * :func:`excitation` — a periodic finite-Fourier-series trajectory at rest at both ends,
   optimised for the condition number of the base regressor under the singularity margins and
   the joint limits (:class:`Excitation`).
@@ -23,11 +27,13 @@ except ImportError as exc:  # pragma: no cover - scipy is in the test extra
 from ._base import PARAMETERS, Base, base_parameters, regressor
 from ._estimate import COND_LIMIT, Identification, fit
 from ._excitation import HOME, Excitation, ExcitationLimits, excitation
+from ._verdict import ActiveBound
 
 __all__ = [
     "COND_LIMIT",
     "HOME",
     "PARAMETERS",
+    "ActiveBound",
     "Base",
     "Excitation",
     "ExcitationLimits",

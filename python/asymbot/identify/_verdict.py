@@ -146,6 +146,8 @@ def _weak_groups(w: np.ndarray, limit: float) -> tuple[float, list[list[int]]]:
     zero = norms <= 1e-300
     groups = [[int(j)] for j in np.flatnonzero(zero)]
     cols = np.flatnonzero(~zero)
+    if cols.size == 0:
+        return math.inf, groups
     _, s, vt = np.linalg.svd(w[:, cols] / norms[cols], full_matrices=False)
     cond = math.inf if zero.any() or s[-1] <= 0 else float(s[0] / s[-1])
     for v in vt[s * limit < s[0]]:
