@@ -158,8 +158,9 @@ def simulation_scene(n: int, params: Params | None = None, model: Model = "distr
 
 def trajectory_scene(path: str, params: Params | None = None, model: Model = "distributed", fps: float = 25.0,
                      speed: float = 1.0) -> Scene:
-    """Your own trajectory file (:mod:`asymbot.trajectory_csv`: ``t`` and ``q1..q3`` or
-    ``x1..x3``, derivatives optional) with the efforts of ``model`` from the closed form."""
+    """A trajectory file (:mod:`asymbot.trajectory_csv`: ``t`` and ``q1..q3`` or ``x1..x3``,
+    derivatives optional; a ``tau`` in it is not used) with the efforts of ``model`` from the
+    closed form."""
     from . import trajectory_csv
     from .mechanism import Mechanism
 
@@ -230,7 +231,7 @@ def _movie(sc: Scene, out: str, fps: float, writer_name: str) -> None:
         a.grid(alpha=0.3)
         a.locator_params(nbins=4)
         cursors.append(a.axvline(sc.t[0], color="k", lw=0.8))
-        values.append(a.text(0.02, 0.85, "", transform=a.transAxes, fontsize=9))
+        values.append(a.set_title("", loc="left", fontsize=9))  # above the axes, clear of the curve
         if k == 2:
             a.set_xlabel("time t [s]")
 

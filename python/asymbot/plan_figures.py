@@ -68,16 +68,18 @@ def torques(plan: Plan, samples: PlanSamples) -> Figure:
 def path3d(plan: Plan, samples: PlanSamples) -> Figure:
     """The path in 3-D (x3 down), coloured by speed |ẋ|, with its corner blends and start."""
     fig = Figure(figsize=(7.0, 5.5), layout="constrained")
-    a = fig.add_subplot(projection="3d")
+    # drawn in the order given: mplot3d's depth sort would bury the blends under the points
+    a = fig.add_subplot(projection="3d", computed_zorder=False)
     x = samples.x
     v = np.linalg.norm(np.gradient(x, samples.t, axis=0), axis=1)
-    points = a.scatter(x[:, 0], x[:, 1], x[:, 2], c=v, s=5, cmap="viridis", depthshade=False)
-    for k, st in enumerate(plan.path.strokes):
+    points = a.scatter(x[:, 0], x[:, 1], x[:, 2], c=v, s=5, cmap="viridis", depthshade=False, zorder=1)
+    label: str | None = "corner blends"
+    for st in plan.path.strokes:
         for b0, b1 in st.blends:
             xb, _, _ = st.evaluate(np.linspace(b0, b1, 30))
-            a.plot(xb[:, 0], xb[:, 1], xb[:, 2], color="C3", lw=3.0, alpha=0.6, zorder=3,
-                   label="corner blends" if (k, b0) == (0, st.blends[0][0]) else None)
-    a.scatter(*x[0], color="k", s=40, marker="o", label="start and end", depthshade=False)
+            a.plot(xb[:, 0], xb[:, 1], xb[:, 2], color="C3", lw=3.0, zorder=2, label=label)
+            label = None
+    a.scatter(*x[0], color="k", s=40, marker="o", label="start and end", depthshade=False, zorder=3)
     # each axis at least a quarter of the longest span, so that a flat cycle still reads in 3-D
     centre, spans = 0.5 * (x.max(axis=0) + x.min(axis=0)), np.ptp(x, axis=0)
     half = 0.5 * np.maximum(spans, 0.25 * spans.max()) * 1.1
@@ -86,11 +88,11 @@ def path3d(plan: Plan, samples: PlanSamples) -> Figure:
     a.set_zlim(centre[2] + half[2], centre[2] - half[2])  # x3 points down
     a.set_box_aspect(half / half.max())
     a.view_init(elev=25.0, azim=-60.0)
-    a.locator_params(axis="y", nbins=3)
-    a.set_xlabel("x1 [m]")
-    a.set_ylabel("x2 [m]")
-    a.set_zlabel("x3 [m] (down)")
-    fig.colorbar(points, ax=a, shrink=0.6, label="|ẋ| [m/s]")
+    # few ticks, and the labels clear of them: an axis seen at a slant has little room
+    for axis, name, h, pad in zip(("x", "y", "z"), ("x1 [m]", "x2 [m]", "x3 [m] (down)"), half, (18, 18, 12)):
+        a.locator_params(axis=axis, nbins=4 if h > 0.5 * half.max() else 2)
+        getattr(a, f"set_{axis}label")(name, labelpad=pad)
+    fig.colorbar(points, ax=a, shrink=0.6, pad=0.1, label="|ẋ| [m/s]")
     a.legend(loc="upper left", fontsize=8)
     fig.suptitle(f"Path, {plan.duration:.4f} s")
     return fig
