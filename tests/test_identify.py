@@ -306,9 +306,9 @@ def test_excite_writes_the_columns_identify_reads(tmp_path, capsys) -> None:
     assert code == 0 and "condition number" in text and "|qd| <= 0.5,5,5" in text
     lines = out.read_text().splitlines()
     assert lines[0] == ("t [s],q1 [m],q2 [rad],q3 [rad],qd1 [m/s],qd2 [rad/s],qd3 [rad/s],qdd1 [m/s^2],"
-                        "qdd2 [rad/s^2],qdd3 [rad/s^2]")
+                        "qdd2 [rad/s^2],qdd3 [rad/s^2],x1 [m],x2 [m],x3 [m]")
     data = np.loadtxt(out, delimiter=",", skiprows=1)
-    assert data.shape == (4001, 10) and np.abs(data[:, 4:7]).max(axis=0)[0] <= 0.5
+    assert data.shape == (4001, 13) and np.abs(data[:, 4:7]).max(axis=0)[0] <= 0.5
     np.testing.assert_allclose(data[0, 1:4], identify.HOME, atol=1e-12)
 
 

@@ -35,11 +35,14 @@ def _write(tmp_path, name: str, text: str):
     return path
 
 
-def _torques_cli(tmp_path, src, *extra: str) -> np.ndarray:
+def _torques_cli(tmp_path, src, *extra: str) -> dict[str, np.ndarray]:
+    """The columns of what ``asymbot torques --trajectory src`` writes, by quantity (t, q, qd, ...)."""
     out = tmp_path / "out.csv"
     assert cli.main(["torques", "--trajectory", str(src), "--out", str(out), *extra]) == 0
     assert out.read_text().splitlines()[0] == ",".join(HEADER)
-    return np.loadtxt(out, delimiter=",", skiprows=1, ndmin=2)
+    data = np.loadtxt(out, delimiter=",", skiprows=1, ndmin=2)
+    return {"t": data[:, 0]} | {k: data[:, c:c + 3] for k, c in (("q", 1), ("qd", 4), ("qdd", 7), ("x", 10),
+                                                                   ("tau", 13))}
 
 
 def _columns(text: str) -> np.ndarray:
@@ -139,11 +142,11 @@ def test_cli_torques_of_a_joint_space_file_agree_with_the_python_api(tmp_path) -
     for model in asymbot.mechanism.MODELS:
         out = _torques_cli(tmp_path, _write(tmp_path, "joint.csv", JOINT_CSV), "--model", model)
         tau = mech.inverse_dynamics(q, qd, qdd, model)
-        assert _rel(out[:, 7:10], tau) <= 1e-9, model
-        np.testing.assert_allclose(out[:, 1:4], q, rtol=1e-14)
-        np.testing.assert_allclose(out[:, 10:13], qd, rtol=1e-14)
-        np.testing.assert_allclose(out[:, 13:16], qdd, rtol=1e-14)
-        np.testing.assert_allclose(out[:, 4:7], mech.forward_kinematics(q), rtol=1e-13, atol=1e-15)
+        assert _rel(out["tau"], tau) <= 1e-9, model
+        np.testing.assert_allclose(out["q"], q, rtol=1e-14)
+        np.testing.assert_allclose(out["qd"], qd, rtol=1e-14)
+        np.testing.assert_allclose(out["qdd"], qdd, rtol=1e-14)
+        np.testing.assert_allclose(out["x"], mech.forward_kinematics(q), rtol=1e-13, atol=1e-15)
 
 
 def test_cli_torques_of_a_task_space_file_agree_with_the_python_api(tmp_path) -> None:
@@ -155,9 +158,9 @@ def test_cli_torques_of_a_task_space_file_agree_with_the_python_api(tmp_path) ->
     qdd = mech.joint_accelerations(q, qd, xdd)
     tau = mech.inverse_dynamics(q, qd, qdd, "distributed")
     out = _torques_cli(tmp_path, _write(tmp_path, "task.csv", TASK_CSV), "--model", "distributed")
-    assert _rel(out[:, 7:10], tau) <= 1e-9
-    np.testing.assert_allclose(out[:, 4:7], x, rtol=1e-13)
-    np.testing.assert_allclose(out[:, 10:13], qd, rtol=1e-13, atol=1e-15)
+    assert _rel(out["tau"], tau) <= 1e-9
+    np.testing.assert_allclose(out["x"], x, rtol=1e-13)
+    np.testing.assert_allclose(out["qd"], qd, rtol=1e-13, atol=1e-15)
 
 
 def test_cli_derives_missing_derivatives_as_from_samples_does(tmp_path) -> None:
@@ -167,8 +170,8 @@ def test_cli_derives_missing_derivatives_as_from_samples_does(tmp_path) -> None:
     out = _torques_cli(tmp_path, src)
     samples = parse(str(src))
     traj = tr.from_samples(samples.t, q=samples.arrays["q"])
-    assert _rel(out[:, 7:10], asymbot.Mechanism().inverse_dynamics(traj.q, traj.qd, traj.qdd)) <= 1e-9
-    assert _rel(out[:, 13:16], s.qdd[:60]) < 1e-6
+    assert _rel(out["tau"], asymbot.Mechanism().inverse_dynamics(traj.q, traj.qd, traj.qdd, "distributed")) <= 1e-9
+    assert _rel(out["qdd"], s.qdd[:60]) < 1e-6
 
 
 def test_cli_limits_are_checked_and_reported(tmp_path, capsys) -> None:
@@ -187,7 +190,7 @@ def test_cli_limits_are_checked_and_reported(tmp_path, capsys) -> None:
 
 def test_cli_control_tracks_your_own_trajectory(tmp_path, capsys) -> None:
     s = paper.simulation(1, dt=1e-3)
-    n = 200
+    n = 201  # 0.2 s
     rows = "\n".join(",".join(f"{v:.15g}" for v in r) for r in np.column_stack([s.t[:n], s.q[:n], s.qd[:n]]))
     src = _write(tmp_path, "ref.csv", "t [s],q1 [m],q2 [rad],q3 [rad],qd1 [m/s],qd2 [rad/s],qd3 [rad/s]\n" + rows)
     assert cli.main(["control", "--trajectory", str(src), "--json"]) == 0
@@ -197,8 +200,11 @@ def test_cli_control_tracks_your_own_trajectory(tmp_path, capsys) -> None:
     assert [r["controller_model"] for r in rows_out] == ["lumped", "distributed"]
     assert all(r["sim"] == str(src) and r["rate_hz"] == pytest.approx(1000.0) for r in rows_out)
     assert max(rows_out[1]["max_error"]) < 1e-5  # the matched controller tracks
-    assert cli.main(["control", "--trajectory", str(src), "--rate", "500"]) == 2
-    assert "--rate does not apply" in capsys.readouterr().err
+    # another rate resamples the reference: the same motion, tracked at 500 Hz
+    assert cli.main(["control", "--trajectory", str(src), "--rate", "500", "--json"]) == 0
+    rows_500 = json.loads(capsys.readouterr().out)["rows"]
+    assert all(r["rate_hz"] == pytest.approx(500.0) and r["steps"] == 100 for r in rows_500)
+    assert max(rows_500[1]["max_error"]) < 1e-4
 
 
 # -- errors of the files: line and column --------------------------------------------------------------
@@ -209,8 +215,8 @@ def test_cli_control_tracks_your_own_trajectory(tmp_path, capsys) -> None:
     [
         ("t,q1,q2\n0,0,0.8\n", r"missing column\(s\) q3 \(have t, q1, q2\)"),
         ("q1,q2,q3\n0,0.8,0.8\n", r"missing columns: the columns are q1, q2, q3"),
-        ("t,q1,q2,q3,x1,x2,x3\n", r"both joint \(q\) and task-space \(x\) columns"),
-        ("t,q1,q2,q3,tau1\n", r"line 1, column 5 'tau1': unknown column"),
+        ("t,q1,q2,q3,tau1\n", r"missing column\(s\) tau2, tau3"),
+        ("t,q1,q2,q3,current1\n", r"line 1, column 5 'current1': unknown column"),
         ("t [s],q1 [m],q2 [deg],q3 [rad]\n", r"line 1, column 3 'q2 \[deg\]': the unit of q2 must be rad"),
         ("t,x1,x2,x3,qd1,qd2,qd3\n", r"column qd1 goes with q1\.\.q3, but the file gives x1\.\.x3"),
         ("t,q1,q2,q3\n0,0,0.8,0.8\n0.01,0,abc,0.8\n", r"line 3, column 3 'q2': 'abc' is not a number"),

@@ -151,17 +151,18 @@ def test_torques_csv(tmp_path, sims):
     assert cli.main(["torques", "--sim", "1", "--model", "lumped", "--out", str(out)]) == 0
     lines = out.read_text().splitlines()
     assert lines[0] == ",".join(HEADER)
-    assert lines[0] == ("t [s],q1 [m],q2 [rad],q3 [rad],x1 [m],x2 [m],x3 [m],tau1 [N],tau2 [N m],tau3 [N m],"
-                        "qd1 [m/s],qd2 [rad/s],qd3 [rad/s],qdd1 [m/s^2],qdd2 [rad/s^2],qdd3 [rad/s^2]")
+    assert lines[0] == ("t [s],q1 [m],q2 [rad],q3 [rad],qd1 [m/s],qd2 [rad/s],qd3 [rad/s],qdd1 [m/s^2],"
+                        "qdd2 [rad/s^2],qdd3 [rad/s^2],x1 [m],x2 [m],x3 [m],tau1 [N],tau2 [N m],tau3 [N m]")
     assert len(lines) == 1 + 5001
     data = np.loadtxt(out, delimiter=",", skiprows=1)
     assert data.shape == (5001, 16)
     s = sims[1]
     np.testing.assert_allclose(data[:, 0], s.t, atol=1e-12)
-    np.testing.assert_allclose(data[:, 7:10], s.tau_lumped, rtol=1e-13, atol=1e-13)
-    np.testing.assert_allclose(data[:, 4:7], s.x, rtol=1e-13, atol=1e-15)
-    np.testing.assert_allclose(data[:, 10:13], s.qd, rtol=1e-13, atol=1e-15)
-    np.testing.assert_allclose(data[:, 13:16], s.qdd, rtol=1e-13, atol=1e-13)
+    np.testing.assert_allclose(data[:, 1:4], s.q, rtol=1e-13, atol=1e-15)
+    np.testing.assert_allclose(data[:, 4:7], s.qd, rtol=1e-13, atol=1e-15)
+    np.testing.assert_allclose(data[:, 7:10], s.qdd, rtol=1e-13, atol=1e-13)
+    np.testing.assert_allclose(data[:, 10:13], s.x, rtol=1e-13, atol=1e-15)
+    np.testing.assert_allclose(data[:, 13:16], s.tau_lumped, rtol=1e-13, atol=1e-13)
 
 
 def test_torques_csv_sim2_distributed_params(tmp_path):
@@ -173,7 +174,7 @@ def test_torques_csv_sim2_distributed_params(tmp_path):
     data = np.loadtxt(out, delimiter=",", skiprows=1)
     assert data.shape == (101, 16)
     s = paper.simulation(2, Params.paper().replace(M=0.2), dt=0.01)
-    np.testing.assert_allclose(data[:, 7:10], s.tau_distributed, rtol=1e-13, atol=1e-13)
+    np.testing.assert_allclose(data[:, 13:16], s.tau_distributed, rtol=1e-13, atol=1e-13)
 
 
 def test_torques_unknown_param_key(tmp_path, capsys):

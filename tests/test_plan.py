@@ -401,7 +401,7 @@ def test_cli_map_plans_the_cycle_over_a_slice(tmp_path, capsys) -> None:
 @pytest.mark.parametrize(
     "argv,word",
     [
-        (["--tau-max", "60,0,15"], "tau_max[1]"),
+        (["--tau-max", "60,0,15"], "argument --tau-max: a limit must be > 0"),
         (["--tau-max", "60,1,1"], "cannot hold the robot still"),
         (["--tau-max", "60,15,15", "--at=0,0,0.32"], "0.305"),
         (["--tau-max", "60,15,15", "--grid", "100"], "too coarse"),
@@ -412,5 +412,9 @@ def test_cli_map_plans_the_cycle_over_a_slice(tmp_path, capsys) -> None:
 def test_cli_bad_input_exits_2_with_the_reason(argv: list[str], word: str, capsys) -> None:
     from asymbot.cli import main
 
-    assert main(["plan", *argv]) == 2
+    try:
+        code = main(["plan", *argv])
+    except SystemExit as exc:  # refused by the option's parser
+        code = exc.code
+    assert code == 2
     assert word in capsys.readouterr().err

@@ -51,6 +51,7 @@ import asymbot_rs
 from . import paper
 from .errors import AsymbotError
 from .params import Params
+from .trajectories import off_grid
 from .types import MODELS, Model
 
 __all__ = [
@@ -246,10 +247,14 @@ def track(
             raise ValueError("hold='continuous' needs the reference at any time: pass a simulation number")
         t, q_ref, qd_ref, qdd_ref = _sampled(reference)
         name = getattr(reference, "name", "") or "trajectory"
-        dts = np.diff(t)
-        if t.size < 2 or np.ptp(dts) > 1e-9 * max(1.0, float(np.max(np.abs(t)))):
-            raise ValueError("a sampled reference must be on a uniform time grid")
-        rate_hz = 1.0 / float(np.mean(dts))
+        if t.size < 2:
+            raise ValueError(f"a sampled reference needs at least 2 samples, got {t.size}")
+        off = off_grid(t)
+        if off is not None:
+            raise ValueError(f"a sampled reference must be on a uniform time grid: sample {off} (t = {t[off]:.9g} s) "
+                             f"is {t[off] - t[off - 1]:.6g} s after the one before, sample 1 {t[1] - t[0]:.6g} s "
+                             "(asymbot.trajectories.resample puts it on one)")
+        rate_hz = 1.0 / float(np.mean(np.diff(t)))
     dt = float(t[1] - t[0])
     n = t.size
 

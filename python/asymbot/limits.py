@@ -25,7 +25,8 @@ ACTUATORS = (("q1 (prismatic)", "N", "m/s"), ("q2 (revolute)", "N·m", "rad/s"),
 def _triple(name: str, v: Sequence[float] | float) -> tuple[float, float, float]:
     a = np.broadcast_to(np.asarray(v, dtype=float), (3,))
     if np.any(np.isnan(a)) or np.any(a <= 0.0):
-        raise ValueError(f"{name} limits must be > 0 (inf for none), got {list(np.asarray(v).ravel())}")
+        got = ", ".join(f"{x:g}" for x in np.asarray(v, dtype=float).ravel())
+        raise ValueError(f"{name} limits must be > 0 (inf for none), got {got}")
     return (float(a[0]), float(a[1]), float(a[2]))
 
 

@@ -72,8 +72,10 @@ __all__ = [
     "margins",
     "paper_trajectory",
     "pick_and_place",
+    "off_grid",
     "point_to_point",
     "quintic",
+    "resample",
     "time_samples",
     "to_joint_space",
 ]
@@ -578,3 +580,46 @@ def from_samples(t, q=None, x=None, qd=None, qdd=None, mech=None, *, xd=None, xd
     xs = _timed(lambda: mech.forward_kinematics(pos), t)
     _frozen(xs)
     return JointTrajectory(t, pos, vel, acc, x=xs, name=name)
+
+
+# --------------------------------------------------------------------------------------------
+# uniform time grids
+
+#: How far apart the steps of a uniform time grid may be, relative to the largest |t| (or 1 s).
+UNIFORM_TOL = 1e-9
+
+
+def off_grid(t) -> int | None:
+    """The first sample of the increasing times ``t`` (N,) that is off the uniform grid of
+    their first step (to :data:`UNIFORM_TOL`), or ``None`` when the grid is uniform."""
+    t = np.asarray(t, dtype=float)
+    steps = np.diff(t)
+    if steps.size == 0:
+        return None
+    off = np.flatnonzero(np.abs(steps - steps[0]) > UNIFORM_TOL * max(1.0, float(np.max(np.abs(t)))))
+    return int(off[0]) + 1 if off.size else None
+
+
+def resample(traj: JointTrajectory, t) -> JointTrajectory:
+    """``traj`` at the times ``t`` (within its span) by the quintic Hermite interpolant of
+    q, q̇, q̈ over each of its intervals: it passes through every sample with the sample's q̇
+    and q̈, so it is twice continuously differentiable, and reproduces a polynomial motion of
+    degree 5 exactly. The result has no x (its end effector)."""
+    t = _check_times(t)
+    src = np.asarray(traj.t, dtype=float)
+    if t.size == 0 or t[0] < src[0] or t[-1] > src[-1]:
+        raise ValueError(f"resample within [{src[0]:.9g}, {src[-1]:.9g}] s, the trajectory's span")
+    i = np.clip(np.searchsorted(src, t, side="right") - 1, 0, src.size - 2)
+    h = (src[i + 1] - src[i])[:, None]
+    s = (t - src[i])[:, None] / h
+    q, qd, qdd = (np.asarray(a, dtype=float) for a in (traj.q, traj.qd, traj.qdd))
+    c0, c1, c2 = q[i], h * qd[i], 0.5 * h * h * qdd[i]
+    p = q[i + 1] - (c0 + c1 + c2)  # what the cubic to quintic terms must add at s = 1
+    v = h * qd[i + 1] - (c1 + 2.0 * c2)
+    a = h * h * qdd[i + 1] - 2.0 * c2
+    c3, c4, c5 = 10.0 * p - 4.0 * v + 0.5 * a, -15.0 * p + 7.0 * v - a, 6.0 * p - 3.0 * v + 0.5 * a
+    pos = c0 + s * (c1 + s * (c2 + s * (c3 + s * (c4 + s * c5))))
+    vel = (c1 + s * (2.0 * c2 + s * (3.0 * c3 + s * (4.0 * c4 + s * 5.0 * c5)))) / h
+    acc = (2.0 * c2 + s * (6.0 * c3 + s * (12.0 * c4 + s * 20.0 * c5))) / (h * h)
+    _frozen(t, pos, vel, acc)
+    return JointTrajectory(t, pos, vel, acc, name=traj.name)

@@ -1,20 +1,23 @@
-"""Trajectories as CSV files: your own samples in, the actuator efforts out.
+"""Trajectory files: the one CSV format that every command of asymbot writes and reads
+(``docs/file-formats.md`` describes it column by column).
 
-Input (:func:`read`, ``asymbot torques --trajectory F.csv``, ``asymbot control --trajectory
-F.csv``): a header row, then one sample a row. The columns are ``t`` and either ``q1, q2,
-q3`` (joint space; optionally ``qd1..qd3`` and ``qdd1..qdd3``) or ``x1, x2, x3`` (task space;
-optionally ``xd1..xd3`` and ``xdd1..xdd3``), in any order. A name may carry its unit in
-brackets, as the output's do (``t [s]``, ``q2 [rad]``, ``qdd1 [m/s^2]``); a unit given must
-be the SI one. Blank lines and lines starting with ``#`` are skipped. The missing derivatives
-come from :func:`asymbot.trajectories.derivatives`; task space is converted by inverse
-kinematics and the Jacobians (:func:`asymbot.trajectories.from_samples`).
+Input (:func:`parse`, :func:`read`; ``asymbot torques|control|animate --trajectory F.csv``,
+``asymbot identify --data LOG.csv``): a header row, then one sample a row. The columns are
+``t`` and ``q1, q2, q3`` (joint space; optionally ``qd1..qd3`` and ``qdd1..qdd3``) or ``x1, x2,
+x3`` (task space; optionally ``xd1..xd3`` and ``xdd1..xdd3``), and optionally ``tau1..tau3``, in
+any order. When both q and x are given, q is used and x (with its derivatives) is ignored;
+the efforts are read (``Samples.arrays["tau"]``) but only a log's reader uses them. A name may
+carry its unit in brackets, as the output's do (``t [s]``, ``q2 [rad]``, ``qdd1 [m/s^2]``); a unit
+given must be the SI one. Blank lines and lines starting with ``#`` are skipped. The missing
+derivatives come from :func:`asymbot.trajectories.derivatives`; task space is converted by
+inverse kinematics and the Jacobians (:func:`asymbot.trajectories.from_samples`).
 
 Every error names the file, its line and the column: a missing or unknown column, a cell
 that is not a finite number, a time that does not increase, a row outside the workspace or
 too near a singularity.
 
-Output (:data:`HEADER`, :func:`write`): t, q1..q3, x1..x3, tau1..tau3, qd1..qd3,
-qdd1..qdd3, units in the header, 15 significant digits.
+Output (:data:`HEADER`, :func:`write`): t, q1..q3, qd1..qd3, qdd1..qdd3, x1..x3, tau1..tau3
+(those known), units in the header, 15 significant digits.
 """
 
 from __future__ import annotations
@@ -31,29 +34,9 @@ import numpy as np
 from .errors import AsymbotError
 from .trajectories import JointTrajectory, Tolerances, _timed, from_samples
 
-__all__ = ["HEADER", "Samples", "parse", "read", "write"]
+__all__ = ["EFFORTS", "HEADER", "QUANTITIES", "Samples", "parse", "read", "write"]
 
-#: The output's columns, units in brackets (τ1 is the force of the prismatic actuator).
-HEADER = (
-    "t [s]",
-    "q1 [m]",
-    "q2 [rad]",
-    "q3 [rad]",
-    "x1 [m]",
-    "x2 [m]",
-    "x3 [m]",
-    "tau1 [N]",
-    "tau2 [N m]",
-    "tau3 [N m]",
-    "qd1 [m/s]",
-    "qd2 [rad/s]",
-    "qd3 [rad/s]",
-    "qdd1 [m/s^2]",
-    "qdd2 [rad/s^2]",
-    "qdd3 [rad/s^2]",
-)
-
-#: The input's quantities: name -> the SI unit of each component.
+#: The motion's quantities: name -> the SI unit of each component.
 QUANTITIES: dict[str, tuple[str, str, str]] = {
     "q": ("m", "rad", "rad"),
     "qd": ("m/s", "rad/s", "rad/s"),
@@ -62,9 +45,21 @@ QUANTITIES: dict[str, tuple[str, str, str]] = {
     "xd": ("m/s", "m/s", "m/s"),
     "xdd": ("m/s^2", "m/s^2", "m/s^2"),
 }
-_UNITS = {"t": "s"} | {f"{k}{i + 1}": u[i] for k, u in QUANTITIES.items() for i in range(3)}
+#: The actuator efforts (τ1 is the force of the prismatic actuator), with their SI units.
+EFFORTS: dict[str, tuple[str, str, str]] = {"tau": ("N", "N m", "N m")}
+#: The columns written (:func:`write`), in this order, units in brackets; a file holds those
+#: of them that are known (an excitation has no efforts).
+HEADER = (
+    "t [s]",
+    "q1 [m]", "q2 [rad]", "q3 [rad]",
+    "qd1 [m/s]", "qd2 [rad/s]", "qd3 [rad/s]",
+    "qdd1 [m/s^2]", "qdd2 [rad/s^2]", "qdd3 [rad/s^2]",
+    "x1 [m]", "x2 [m]", "x3 [m]",
+    "tau1 [N]", "tau2 [N m]", "tau3 [N m]",
+)  # fmt: skip
 _COLUMN = re.compile(r"\s*([A-Za-z_][A-Za-z0-9_]*)\s*(?:\[([^\]]*)\])?\s*")
-_EXPECTED = "t and q1..q3 (joint space, optionally qd1..qd3, qdd1..qdd3) or x1..x3 (task space, optionally xd, xdd)"
+_EXPECTED = ("t and q1..q3 (joint space, optionally qd1..qd3, qdd1..qdd3) or x1..x3 (task space, optionally "
+             "xd, xdd), optionally tau1..tau3")
 
 T = TypeVar("T")
 
@@ -77,13 +72,18 @@ def _unit(u: str) -> str:
 @dataclass(frozen=True, eq=False)
 class Samples:
     """The columns of a trajectory file: times ``t`` (N,), the given quantities by name (q,
-    qd, qdd or x, xd, xdd, and those of ``parse``'s ``extra``; (N, 3) each), and the file line
-    of each sample (N,)."""
+    qd, qdd, x, xd, xdd, tau and those of ``parse``'s ``extra``; (N, 3) each), and the file
+    line of each sample (N,)."""
 
     path: str
     t: np.ndarray
     arrays: dict[str, np.ndarray]
     lines: np.ndarray
+
+    @property
+    def kind(self) -> str:
+        """"q" (the motion is the joint positions, x ignored if given) or "x" (task space)."""
+        return "q" if "q" in self.arrays else "x"
 
     def locate(self, call: Callable[[], T]) -> T:
         """``call()``, with an error about sample i (``index``) prefixed by its file and line."""
@@ -98,8 +98,10 @@ class Samples:
             raise err from None
 
     def trajectory(self, mech=None, tol: Tolerances | None = None) -> JointTrajectory:
-        """The checked joint-space trajectory (:func:`asymbot.trajectories.from_samples`)."""
-        given = {k: v for k, v in self.arrays.items() if k in QUANTITIES}
+        """The checked joint-space trajectory (:func:`asymbot.trajectories.from_samples`) of
+        q and its derivatives, or of x and its derivatives when the file has no q."""
+        k = self.kind
+        given = {n: self.arrays[n] for n in (k, f"{k}d", f"{k}dd") if n in self.arrays}
         return self.locate(lambda: from_samples(self.t, mech=mech, tol=tol, name=self.path, **given))
 
     def inverse_dynamics(self, mech, traj: JointTrajectory, model: str) -> np.ndarray:
@@ -107,30 +109,40 @@ class Samples:
         return self.locate(lambda: _timed(lambda: mech.inverse_dynamics(traj.q, traj.qd, traj.qdd, model), traj.t))
 
 
+def _rows(path: str) -> tuple[list[str], int, list[list[str]], list[int]]:
+    """The header, its line, the rows and their lines of the CSV file ``path``."""
+    header: list[str] | None = None
+    header_line = 0
+    rows: list[list[str]] = []
+    lines: list[int] = []
+    try:
+        with open(path, encoding="utf-8", newline="") as fh:
+            reader = csv.reader(fh)
+            for row in reader:
+                if not any(c.strip() for c in row) or row[0].lstrip().startswith("#"):
+                    continue
+                if header is None:
+                    header, header_line = row, reader.line_num
+                else:
+                    rows.append(row)
+                    lines.append(reader.line_num)
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{path} is not a text (UTF-8) CSV file: {exc.reason} at byte {exc.start}") from None
+    if header is None:
+        raise ValueError(f"{path}: no header row (expected {_EXPECTED})")
+    return header, header_line, rows, lines
+
+
 def parse(path: str, extra: Mapping[str, tuple[str, str, str]] | None = None) -> Samples:
     """Read and check the columns of the trajectory file ``path`` (see the module docstring).
     ``extra``: further quantities the file may hold, each as three columns with the SI unit
-    of each (the efforts of a measured log: ``{"tau": ("N", "N m", "N m")}``). Raises
-    ``ValueError`` naming the line and the column, ``OSError`` if it cannot be read."""
+    of each. Raises ``ValueError`` naming the line and the column, ``OSError`` if it cannot be
+    read."""
     extra = dict(extra or {})
-    units = _UNITS | {f"{k}{i + 1}": _unit(u[i]) for k, u in extra.items() for i in range(3)}
-    expected = _EXPECTED + "".join(f", {k}1..{k}3" for k in extra)
-    with open(path, encoding="utf-8", newline="") as fh:
-        reader = csv.reader(fh)
-        header: list[str] | None = None
-        rows: list[list[str]] = []
-        lines: list[int] = []
-        for row in reader:
-            if not any(c.strip() for c in row) or row[0].lstrip().startswith("#"):
-                continue
-            if header is None:
-                header = row
-                header_line = reader.line_num
-                continue
-            rows.append(row)
-            lines.append(reader.line_num)
-    if header is None:
-        raise ValueError(f"{path}: no header row (expected {expected})")
+    quantities = QUANTITIES | EFFORTS | extra
+    units = {"t": "s"} | {f"{k}{i + 1}": _unit(u[i]) for k, u in quantities.items() for i in range(3)}
+    expected = _EXPECTED + "".join(f", {k}1..{k}3" for k in extra if k not in EFFORTS)
+    header, header_line, rows, lines = _rows(path)
     names = []
     for c, cell in enumerate(header):
         m = _COLUMN.fullmatch(cell)
@@ -146,16 +158,15 @@ def parse(path: str, extra: Mapping[str, tuple[str, str, str]] | None = None) ->
         names.append(name)
     have = set(names)
     kinds = [k for k in ("q", "x") if any(f"{k}{i}" in have for i in (1, 2, 3))]
-    if "t" not in have or len(kinds) != 1:
-        why = "both joint (q) and task-space (x) columns" if len(kinds) > 1 else "missing columns"
-        raise ValueError(f"{path}: {why}: the columns are {', '.join(names)}; expected {expected}")
-    for k in (*QUANTITIES, *extra):
-        present = [f"{k}{i}" for i in (1, 2, 3) if f"{k}{i}" in have]
-        if present and k in QUANTITIES and k[0] != kinds[0]:
-            raise ValueError(f"{path}: column {present[0]} goes with {k[0]}1..{k[0]}3, but the file gives "
-                             f"{kinds[0]}1..{kinds[0]}3")
+    if "t" not in have or not kinds:
+        raise ValueError(f"{path}: missing columns: the columns are {', '.join(names)}; expected {expected}")
+    k = kinds[0]  # q when given, else x
+    for name in quantities:
+        present = [f"{name}{i}" for i in (1, 2, 3) if f"{name}{i}" in have]
+        if present and name in ("qd", "qdd") and k == "x":
+            raise ValueError(f"{path}: column {present[0]} goes with q1..q3, but the file gives x1..x3 only")
         if 0 < len(present) < 3:
-            missing = [f"{k}{i}" for i in (1, 2, 3) if f"{k}{i}" not in have]
+            missing = [f"{name}{i}" for i in (1, 2, 3) if f"{name}{i}" not in have]
             raise ValueError(f"{path}: missing column(s) {', '.join(missing)} (have {', '.join(names)})")
     data = np.empty((len(rows), len(names)))
     for r, (row, line) in enumerate(zip(rows, lines)):
@@ -184,11 +195,10 @@ def parse(path: str, extra: Mapping[str, tuple[str, str, str]] | None = None) ->
         i = int(back[0]) + 1
         raise ValueError(f"{path} line {lines[i]}, column {names.index('t') + 1} 't': t = {t[i]:.9g} s does not "
                          f"increase (line {lines[i - 1]}: t = {t[i - 1]:.9g} s)")
-    k = kinds[0]
     if t.size == 0 or (t.size < 3 and not {f"{k}d1", f"{k}dd1"} <= have):
         raise ValueError(f"{path}: {t.size} sample(s); the derivatives need at least 3" if t.size else
                          f"{path}: no samples after the header")
-    arrays = {k: np.column_stack([col[f"{k}{i}"] for i in (1, 2, 3)]) for k in (*QUANTITIES, *extra) if f"{k}1" in have}
+    arrays = {n: np.column_stack([col[f"{n}{i}"] for i in (1, 2, 3)]) for n in quantities if f"{n}1" in have}
     return Samples(path, t, arrays, np.asarray(lines))
 
 
@@ -199,11 +209,14 @@ def read(path: str, mech=None, tol: Tolerances | None = None) -> JointTrajectory
     return parse(path).trajectory(mech, tol)
 
 
-def write(path: str, t, q, x, tau, qd, qdd) -> int:
-    """Write the columns of :data:`HEADER` (each (N, 3) but ``t``) to ``path`` ('-' for
-    stdout) with 15 significant digits; return the number of rows."""
-    data = np.column_stack([t, q, x, tau, qd, qdd])
-    header = ",".join(HEADER)
+def write(path: str, t, q, x=None, tau=None, qd=None, qdd=None) -> int:
+    """Write the columns of :data:`HEADER` that are given (each (N, 3) but ``t``; ``None``:
+    left out) to ``path`` ('-' for stdout) with 15 significant digits, -0 as 0; return the
+    number of rows."""
+    given = {"t": t, "q": q, "qd": qd, "qdd": qdd, "x": x, "tau": tau}
+    columns = [name for name in HEADER if given[name.split()[0].rstrip("123")] is not None]
+    data = np.column_stack([np.asarray(v, dtype=float) for v in given.values() if v is not None]) + 0.0
+    header = ",".join(columns)
     if path == "-":
         np.savetxt(sys.stdout, data, delimiter=",", header=header, comments="", fmt="%.15g")
     else:

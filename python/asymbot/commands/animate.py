@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import sys
 
 from ..types import MODELS
+from ._common import positive
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -21,34 +21,35 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     source.add_argument("--sim", type=int, choices=(1, 2), help="the paper's simulation (default 2)")
     source.add_argument(
         "--trajectory", metavar="T.csv",
-        help="your own trajectory: t and q1..q3 (or x1..x3), derivatives optional, as for asymbot torques",
+        help="your own trajectory: any trajectory file of asymbot (docs/file-formats.md), t and q1..q3 or "
+        "x1..x3 (q used when both are given), qd and qdd used when present; a tau in the file is ignored: the "
+        "efforts shown are those of --model",
     )
     parser.add_argument("--out", required=True, metavar="FILE", help="robot.gif, robot.mp4 or robot.html")
     parser.add_argument("--params", metavar="FILE.toml", help="parameters (SI units); Table 1 if omitted")
     parser.add_argument(
         "--model", choices=MODELS, default="distributed", help="mass model of the efforts (default distributed)"
     )
-    parser.add_argument("--fps", type=float, default=25.0, help="frames per second (default 25)")
-    parser.add_argument("--speed", type=float, default=1.0, help="playback speed, 0.25 = four times slower (default 1)")
+    parser.add_argument("--fps", type=positive, default=25.0, help="frames per second (default 25)")
+    parser.add_argument("--speed", type=positive, default=1.0,
+                        help="playback speed, 0.25 = four times slower (default 1)")
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from .. import animation
-    from ._common import load_params
+    from ._common import CommandError, fails_as, load_params
 
     params = load_params(args.params)
-    try:
-        if args.trajectory:
+    if args.trajectory:
+        with fails_as(f"cannot read {args.trajectory}"):
             sc = animation.trajectory_scene(args.trajectory, params, args.model, args.fps, args.speed)
-        else:
-            sc = animation.simulation_scene(args.sim or 2, params, args.model, args.fps, args.speed)
-        animation.write(sc, args.out, args.fps)
-    except animation.WriterUnavailableError as exc:
-        print(f"asymbot animate: error: {exc}", file=sys.stderr)
-        return 2
-    except OSError as exc:
-        print(f"asymbot animate: error: {exc.filename or args.out}: {exc.strerror or exc}", file=sys.stderr)
-        return 1
+    else:
+        sc = animation.simulation_scene(args.sim or 2, params, args.model, args.fps, args.speed)
+    try:
+        with fails_as(f"cannot write {args.out}"):
+            animation.write(sc, args.out, args.fps)
+    except animation.WriterUnavailableError as exc:  # ffmpeg (three.js: its extra, at the top level)
+        raise CommandError(str(exc)) from exc
     print(f"wrote {args.out} ({len(sc.t)} frames)")
     return 0

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 
 from ..types import MODELS
 
@@ -33,16 +32,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..export import write
-    from ._common import load_params
+    from ._common import CommandError, fails_as, load_params
 
     fmt = args.format or SUFFIXES.get(os.path.splitext(args.out)[1].lower())
     if fmt is None:
-        print(f"asymbot export: error: cannot tell the format from {args.out}: give --format", file=sys.stderr)
-        return 2
-    try:
-        paths = write(fmt, args.out, load_params(args.params), args.model)
-    except OSError as exc:
-        print(f"asymbot export: error: cannot write {exc.filename or args.out}: {exc.strerror or exc}", file=sys.stderr)
-        return 1
+        raise CommandError(f"cannot tell the format from {args.out}: give --format")
+    params = load_params(args.params)
+    with fails_as(f"cannot write {args.out}"):
+        paths = write(fmt, args.out, params, args.model)
     print("wrote " + " and ".join(paths))
     return 0

@@ -11,6 +11,7 @@ import sys
 
 from ..trajectories import DEFAULT_PICK, DEFAULT_PLACE
 from ..types import MODELS
+from ._common import count, limit, option_text, position, positive
 
 #: The command's default effort limits (N, N·m, N·m): below the peaks of the straight-line
 #: quintic between the default points in 0.3 s with Table 1, which therefore violates them.
@@ -27,16 +28,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "duration, and solve the same problem with finite-difference gradients. Prints markdown tables "
         "(or JSON).",
     )
-    parser.add_argument("--start", type=float, nargs=3, default=DEFAULT_PICK, metavar=("X1", "X2", "X3"),
-                        help=f"start point in m (default {' '.join(map(str, DEFAULT_PICK))})")
-    parser.add_argument("--goal", type=float, nargs=3, default=DEFAULT_PLACE, metavar=("X1", "X2", "X3"),
-                        help=f"goal point in m (default {' '.join(map(str, DEFAULT_PLACE))})")
-    parser.add_argument("--duration", type=float, default=0.3, metavar="S", help="duration in s (default 0.3)")
-    parser.add_argument("--tau-max", type=float, nargs=3, default=DEFAULT_TAU_MAX, metavar=("N", "NM", "NM"),
-                        help=f"effort limits, inf for none (default {' '.join(map(str, DEFAULT_TAU_MAX))})")
-    parser.add_argument("--model", choices=MODELS, default="lumped", help="mass model (default lumped)")
-    parser.add_argument("--basis", type=int, default=5, help="basis functions per joint (default 5)")
-    parser.add_argument("--samples", type=int, default=61, help="time samples, odd (default 61)")
+    parser.add_argument("--start", type=position, default=DEFAULT_PICK, metavar="X1,X2,X3",
+                        help=f"start point in m (default {option_text(DEFAULT_PICK)})")
+    parser.add_argument("--goal", type=position, default=DEFAULT_PLACE, metavar="X1,X2,X3",
+                        help=f"goal point in m (default {option_text(DEFAULT_PLACE)})")
+    parser.add_argument("--duration", type=positive, default=0.3, metavar="S", help="duration in s (default 0.3)")
+    parser.add_argument("--tau-max", type=limit, default=DEFAULT_TAU_MAX, metavar="T1,T2,T3",
+                        help=f"effort limits in N, N m, N m, one for all or three, inf for none "
+                        f"(default {option_text(DEFAULT_TAU_MAX)})")
+    parser.add_argument("--model", choices=MODELS, default="distributed",
+                        help="mass model (default distributed; asymbot.optimize.min_effort's is lumped)")
+    parser.add_argument("--basis", type=count(1), default=5, help="basis functions per joint (default 5)")
+    parser.add_argument("--samples", type=count(3, odd=True), default=61, help="time samples, odd (default 61)")
     parser.add_argument("--params", metavar="FILE.toml", help="parameters (SI units); Table 1 if omitted")
     parser.add_argument("--out", metavar="DIR", help="write min_effort.png and min_effort.json to DIR")
     parser.add_argument("--json", action="store_true", help="print JSON instead of markdown tables")
@@ -61,7 +64,7 @@ def tables(exact, fd) -> str:
 def run(args: argparse.Namespace) -> int:
     from .. import optimize
     from ..mechanism import Mechanism
-    from ._common import load_params
+    from ._common import fails_as, load_params
 
     mech = Mechanism(load_params(args.params))
     runs = [
@@ -72,15 +75,12 @@ def run(args: argparse.Namespace) -> int:
     exact, fd = runs
     figure = None
     if args.out:
-        try:
+        with fails_as(f"cannot write to {args.out}"):
             os.makedirs(args.out, exist_ok=True)
             figure = os.path.join(args.out, "min_effort.png")
             optimize.plot(exact, figure, finite_difference=fd)
             with open(os.path.join(args.out, "min_effort.json"), "w", encoding="utf-8") as fh:
                 json.dump({"runs": [r.summary() for r in runs]}, fh, indent=2)
-        except OSError as exc:
-            print(f"asymbot min-effort: error: cannot write to {args.out}: {exc.strerror or exc}", file=sys.stderr)
-            return 1
     if args.json:
         json.dump({"runs": [r.summary() for r in runs], "figure": figure}, sys.stdout, indent=2)
         sys.stdout.write("\n")

@@ -22,15 +22,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..params import Params
-    from ._common import load_params
+    from ._common import fails_as, load_params
 
     params = load_params(args.params) or Params.paper()
     if args.out == "-":
         sys.stdout.write(params.to_toml())
         return 0
-    try:
+    with fails_as(f"cannot write {args.out}"):
         params.to_toml(args.out)
-    except OSError as exc:
-        print(f"asymbot params: error: cannot write {args.out}: {exc.strerror or exc}", file=sys.stderr)
-        return 1
     return 0

@@ -6,25 +6,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
-import sys
 import time
 
 import numpy as np
 
 from ..types import MODELS
-from ._common import triple
-
-#: plan.csv's header, units in brackets.
-HEADER = (
-    "t [s]",
-    "q1 [m]", "q2 [rad]", "q3 [rad]",
-    "qd1 [m/s]", "qd2 [rad/s]", "qd3 [rad/s]",
-    "qdd1 [m/s^2]", "qdd2 [rad/s^2]", "qdd3 [rad/s^2]",
-    "x1 [m]", "x2 [m]", "x3 [m]",
-    "tau1 [N]", "tau2 [N m]", "tau3 [N m]",
-)  # fmt: skip
+from ._common import count, limit, position, positive
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -34,13 +22,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Plan the Adept cycle (HEIGHT up, LEN across along the axis, HEIGHT down, and back, corners "
         "blended with RADIUS) from --at in the least time the actuators allow (TOPP-RA on the closed-form "
         "dynamics), print the cycle time and picks per minute (60 / cycle time, a cycle being there and back) "
-        "and, with --out, write plan.csv (1 kHz or finer, and the final instant) and the figures speed.png "
+        "and, with --out, write plan.csv (a trajectory file, docs/file-formats.md: t, q, qd, qdd, x, tau at 1 kHz "
+        "or finer, and the final instant) and the figures speed.png "
         "(ṡ(s) against the maximum-velocity curve), torques.png (τ(t) against the limits) and path.png. "
         "--map instead draws the cycle time over the positions of the cycle's centre in the slice x3 = X3 "
         "(map.png, map.csv).",
     )
     parser.add_argument("--cycle", choices=("adept",), default="adept", help="the cycle (default adept)")
-    parser.add_argument("--at", type=triple, default=(-0.1525, 0.0, 0.32), metavar="X1,X2,X3",
+    parser.add_argument("--at", type=position, default=(-0.1525, 0.0, 0.32), metavar="X1,X2,X3",
                         help="where the cycle starts and ends, m (default -0.1525,0,0.32)")
     parser.add_argument("--axis", choices=("x1", "x2"), default="x1", help="direction of the traverse (default x1)")
     parser.add_argument("--height", type=float, default=0.025, metavar="H", help="lift, m (default 0.025)")
@@ -48,32 +37,36 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--radius", type=float, default=0.01, metavar="R",
                         help="smallest radius of curvature of the corner blends, m; 0 stops at the corners "
                         "(default 0.01)")
-    parser.add_argument("--tau-max", type=triple, required=True, metavar="T1,T2,T3",
+    parser.add_argument("--tau-max", type=limit, required=True, metavar="T1,T2,T3",
                         help="effort limits, N, N m, N m (one number: all three)")
-    parser.add_argument("--qd-max", type=triple, metavar="V1,V2,V3", help="rate limits, m/s, rad/s, rad/s")
-    parser.add_argument("--qdd-max", type=triple, metavar="A1,A2,A3", help="acceleration limits, m/s², rad/s²")
-    parser.add_argument("--tau-rate-max", type=triple, metavar="R1,R2,R3",
+    parser.add_argument("--qd-max", type=limit, metavar="V1,V2,V3", help="rate limits, m/s, rad/s, rad/s")
+    parser.add_argument("--qdd-max", type=limit, metavar="A1,A2,A3", help="acceleration limits, m/s², rad/s²")
+    parser.add_argument("--tau-rate-max", type=limit, metavar="R1,R2,R3",
                         help="effort-rate limits, N/s, N m/s: a smooth plan instead of the bang-bang optimum")
-    parser.add_argument("--jerk-max", type=triple, metavar="J1,J2,J3",
+    parser.add_argument("--jerk-max", type=limit, metavar="J1,J2,J3",
                         help="joint jerk limits, m/s³, rad/s³: a smooth plan instead of the bang-bang optimum")
     parser.add_argument("--model", choices=MODELS, default="distributed", help="mass model (default distributed)")
     parser.add_argument("--grid", type=int, default=1000, metavar="N", help="grid points (default 1000)")
-    parser.add_argument("--dt", type=float, default=1e-3, help="plan.csv time step, s, at most 0.001 (default)")
+    parser.add_argument("--dt", type=positive, help="plan.csv time step, s, at most 0.001 (the default)")
     parser.add_argument("--params", metavar="FILE.toml", help="parameters (SI units); Table 1 if omitted")
     parser.add_argument("--out", metavar="DIR", help="write plan.csv and the figures (or the map) to DIR")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--map", action="store_true", help="map the cycle time over the slice x3 = X3 instead")
-    parser.add_argument("--map-size", type=int, default=41, metavar="N", help="map cells per axis (default 41)")
+    parser.add_argument("--map-size", type=count(2), metavar="N", help="map cells per axis, with --map (default 41)")
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..errors import ParameterError
     from ..mechanism import Mechanism
-    from ._common import load_params
+    from ._common import CommandError, load_params, refuse
 
-    if not (math.isfinite(args.dt) and 0.0 < args.dt <= 1e-3):
-        raise ParameterError(f"--dt must be > 0 and at most 0.001 s (1 kHz or finer), got {args.dt}")
+    if args.map:
+        refuse(args, "with --map (the map plans the bang-bang optimum and writes no plan.csv)", "tau_rate_max",
+               "jerk_max", "dt")
+    else:
+        refuse(args, "without --map", "map_size")
+    if args.dt is not None and args.dt > 1e-3:
+        raise CommandError(f"--dt must be at most 0.001 s (1 kHz or finer), got {args.dt:g}")
     mech = Mechanism(load_params(args.params))
     if args.map:
         return _map(args, mech)
@@ -86,12 +79,13 @@ def _limits(args: argparse.Namespace) -> dict:
 
 def _plan(args: argparse.Namespace, mech) -> int:
     from .. import paths, plan
+    from ._common import fails_as
 
     path = paths.adept_cycle(args.at, args.axis, args.height, args.length, args.radius, mech=mech)
     start = time.perf_counter()
     result = plan.time_optimal(mech, path, **_limits(args), tau_rate_max=args.tau_rate_max, jerk_max=args.jerk_max)
     elapsed = time.perf_counter() - start
-    samples = result.sample(args.dt)
+    samples = result.sample(1e-3 if args.dt is None else args.dt)
     ratio = np.max(np.abs(samples.tau), axis=0) / result.tau_max
     summary = {
         "cycle_time": result.duration,
@@ -102,11 +96,8 @@ def _plan(args: argparse.Namespace, mech) -> int:
     }
     written: list[str] = []
     if args.out:
-        try:
+        with fails_as(f"cannot write to {args.out}"):
             written = _write(args.out, result, samples)
-        except OSError as exc:
-            print(f"asymbot plan: error: cannot write to {args.out}: {exc.strerror or exc}", file=sys.stderr)
-            return 1
     if args.json:
         print(json.dumps(summary))
         return 0
@@ -138,12 +129,11 @@ def _plan(args: argparse.Namespace, mech) -> int:
 def _write(out: str, result, samples) -> list[str]:
     from .. import plan_figures
     from ..plots import save
+    from ..trajectory_csv import write
 
     os.makedirs(out, exist_ok=True)
     csv = os.path.join(out, "plan.csv")
-    data = np.column_stack([samples.t, samples.q, samples.qd, samples.qdd, samples.x, samples.tau]) + 0.0  # no -0
-    with open(csv, "w", encoding="utf-8", newline="\n") as fh:
-        np.savetxt(fh, data, delimiter=",", header=",".join(HEADER), comments="", fmt="%.15g")
+    write(csv, samples.t, samples.q, samples.x, samples.tau, samples.qd, samples.qdd)
     files = [csv]
     for name, fig in (
         ("speed.png", plan_figures.speed(result, samples)),
@@ -157,24 +147,23 @@ def _write(out: str, result, samples) -> list[str]:
 
 def _map(args: argparse.Namespace, mech) -> int:
     from .. import paths, plan, plan_figures
-    from ..errors import ParameterError
     from ..plots import save
+    from ._common import fails_as
 
-    if args.map_size < 2:
-        raise ParameterError(f"--map-size must be >= 2, got {args.map_size}")
+    size = 41 if args.map_size is None else args.map_size
     p = mech.params
     centre = np.asarray(args.at, dtype=float)
     centre[0 if args.axis == "x1" else 1] += 0.5 * args.length
     template = paths.adept_cycle(args.at, args.axis, args.height, args.length, args.radius, check=False)
-    u = np.linspace(-p.a2, p.a2, args.map_size)
-    v = np.linspace(-p.a5, p.a5, args.map_size)
+    u = np.linspace(-p.a2, p.a2, size)
+    v = np.linspace(-p.a5, p.a5, size)
     start = time.perf_counter()
     m = plan.cycle_map(mech, template, centre, u, v, args.tau_max, args.qd_max, args.qdd_max, args.model, args.grid)
     elapsed = time.perf_counter() - start
     feasible = int(np.isfinite(m.times).sum())
     best = m.best() if feasible else None
     if args.out:
-        try:
+        with fails_as(f"cannot write to {args.out}"):
             os.makedirs(args.out, exist_ok=True)
             uu, vv = np.meshgrid(m.u, m.v)
             with open(os.path.join(args.out, "map.csv"), "w", encoding="utf-8", newline="\n") as fh:
@@ -182,9 +171,6 @@ def _map(args: argparse.Namespace, mech) -> int:
                            delimiter=",", header="x1 [m],x2 [m],cycle_time [s],code", comments="", fmt="%.15g")
             save(plan_figures.cycle_map(m, {"the cycle of --at": (float(centre[0]), float(centre[1]))}),
                  os.path.join(args.out, "map.png"))
-        except OSError as exc:
-            print(f"asymbot plan: error: cannot write to {args.out}: {exc.strerror or exc}", file=sys.stderr)
-            return 1
     if args.json:
         print(json.dumps({"cells": int(m.times.size), "feasible": feasible,
                           "best_centre": None if best is None else [best[0], best[1], float(centre[2])],

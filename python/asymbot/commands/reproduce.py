@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import argparse
-import sys
+
+from ._common import positive
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -18,21 +19,21 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--params", metavar="FILE.toml", help="parameters (SI units); Table 1 if omitted")
     parser.add_argument("--sim", choices=("1", "2", "all"), default="all", help="simulation(s) to run (default all)")
     parser.add_argument("--no-plots", action="store_true", help="skip the figures (report.md and summary.json only)")
-    parser.add_argument("--format", choices=("png", "svg", "pdf"), default="png", help="figure format (default png)")
-    parser.add_argument("--dt", type=float, default=1e-3, help="time step in s (default 0.001)")
+    parser.add_argument("--format", choices=("png", "svg", "pdf"), help="figure format (default png)")
+    parser.add_argument("--dt", type=positive, default=1e-3, help="time step in s (default 0.001)")
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from ..reproduce import reproduce
-    from ._common import load_params
+    from ._common import fails_as, load_params, refuse
 
+    if args.no_plots:
+        refuse(args, "with --no-plots", "format")
     params = load_params(args.params)
     sims = (1, 2) if args.sim == "all" else (int(args.sim),)
-    try:
-        summary = reproduce(args.out, params, sims=sims, plots=not args.no_plots, fmt=args.format, dt=args.dt)
-    except OSError as exc:
-        print(f"asymbot reproduce: error: cannot write to {args.out}: {exc.strerror or exc}", file=sys.stderr)
-        return 1
+    with fails_as(f"cannot write to {args.out}"):
+        summary = reproduce(args.out, params, sims=sims, plots=not args.no_plots, fmt=args.format or "png",
+                            dt=args.dt)
     print(f"wrote {args.out}/report.md and summary.json in {summary['runtime_s']:.1f} s")
     return 0

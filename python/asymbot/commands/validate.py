@@ -6,8 +6,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
+
+from ._common import count
 
 #: relative error the closed form must stay within
 TOLERANCE = 1e-9
@@ -31,30 +32,25 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--samples",
-        type=int,
-        default=1000,
+        type=count(0),
         metavar="N",
-        help="random parameter sets and states, on top of the 602 simulation samples (default 1000)",
+        help="random parameter sets and states, on top of the 602 simulation samples (default 1000; Pinocchio only)",
     )
-    parser.add_argument("--seed", type=int, default=0, metavar="S", help="random seed (default 0)")
+    parser.add_argument("--seed", type=int, metavar="S", help="random seed (default 0; Pinocchio only)")
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from .. import validate
     from ..types import MODELS
+    from ._common import refuse
 
     if args.engine == "mujoco":
+        refuse(args, "with --engine mujoco (one quintic move per model)", "samples", "seed")
         return run_mujoco(args)
-    if args.samples < 0:
-        print("asymbot validate: error: --samples must be >= 0", file=sys.stderr)
-        return 2
     start = time.perf_counter()
-    try:
-        result = validate.run_validation(samples=args.samples, seed=args.seed)
-    except ImportError as exc:
-        print(f"asymbot validate: error: {exc}", file=sys.stderr)
-        return 2
+    result = validate.run_validation(samples=1000 if args.samples is None else args.samples,
+                                     seed=0 if args.seed is None else args.seed)
     elapsed = time.perf_counter() - start
     ok = all(result[m]["max_rel_err"] <= TOLERANCE for m in MODELS)
     if args.json:
@@ -74,11 +70,7 @@ def run_mujoco(args: argparse.Namespace) -> int:
     from ..export import mujoco_check
     from ..types import MODELS
 
-    try:
-        results = {m: mujoco_check.run(model=m) for m in MODELS}
-    except ImportError as exc:
-        print(f"asymbot validate: error: {exc}", file=sys.stderr)
-        return 2
+    results = {m: mujoco_check.run(model=m) for m in MODELS}
     ok = all(r.ok for r in results.values())
     if args.json:
         engine = next(iter(results.values())).mujoco

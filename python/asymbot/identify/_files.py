@@ -1,5 +1,6 @@
-"""Files of identification: the measured log (CSV in), the excitation trajectory (CSV out),
-the report (markdown and figures) and the identified parameters (TOML)."""
+"""Files of identification: the measured log (CSV in; the excitation trajectory goes out by
+:func:`asymbot.trajectory_csv.write`), the report (markdown and figures) and the identified
+parameters (TOML)."""
 
 from __future__ import annotations
 
@@ -11,19 +12,9 @@ import numpy as np
 from .. import trajectory_csv
 from ..errors import AsymbotError
 from ..params import Params
-from ..trajectories import JointTrajectory
 from ._estimate import Identification
 
-__all__ = ["EFFORTS", "TRAJECTORY_HEADER", "read_log", "write_params", "write_report", "write_trajectory"]
-
-#: The efforts' columns of a log, with their SI units.
-EFFORTS = {"tau": ("N", "N m", "N m")}
-
-#: Header of an excitation trajectory, units in brackets (the names ``identify`` reads).
-TRAJECTORY_HEADER = (
-    "t [s]", "q1 [m]", "q2 [rad]", "q3 [rad]", "qd1 [m/s]", "qd2 [rad/s]", "qd3 [rad/s]",
-    "qdd1 [m/s^2]", "qdd2 [rad/s^2]", "qdd3 [rad/s^2]",
-)
+__all__ = ["read_log", "write_params", "write_report"]
 
 
 def read_log(path: str) -> trajectory_csv.Samples:
@@ -33,11 +24,9 @@ def read_log(path: str) -> trajectory_csv.Samples:
     file, the line and the column (a missing or unknown column, a cell that is not a number,
     the rows that are not finite, a time that does not increase)."""
     try:
-        log = trajectory_csv.parse(path, extra=EFFORTS)
+        log = trajectory_csv.parse(path)
     except OSError as exc:
         raise AsymbotError(f"cannot read {path}: {exc.strerror or exc}") from exc
-    except UnicodeDecodeError as exc:
-        raise AsymbotError(f"{path} is not a text (UTF-8) CSV file: {exc}") from exc
     missing = [f"{k}1..{k}3" for k in ("q", "tau") if k not in log.arrays]
     if missing:
         raise AsymbotError(f"{path}: missing column(s) {', '.join(missing)}: a log has t, q1..q3 (the encoders), "
@@ -45,15 +34,6 @@ def read_log(path: str) -> trajectory_csv.Samples:
     if ("qd" in log.arrays) != ("qdd" in log.arrays):
         raise AsymbotError(f"{path}: give both qd1..qd3 and qdd1..qdd3, or neither (then they are derived from q)")
     return log
-
-
-def write_trajectory(path: str, traj: JointTrajectory) -> int:
-    """Write t, q1..q3, qd1..qd3, qdd1..qdd3 (:data:`TRAJECTORY_HEADER`, 12 significant
-    digits); return the number of rows."""
-    data = np.column_stack([traj.t, traj.q, traj.qd, traj.qdd])
-    with open(path, "w", encoding="utf-8", newline="\n") as fh:
-        np.savetxt(fh, data, delimiter=",", header=",".join(TRAJECTORY_HEADER), comments="", fmt="%.12g")
-    return data.shape[0]
 
 
 def write_params(path: str, params: Params, comments: Sequence[str] = ()) -> None:
