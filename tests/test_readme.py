@@ -25,3 +25,7 @@ def test_readme_python_example_runs() -> None:
     # the minimum-effort move: the saving the text gives, within the limits
     least = scope["least"]
     assert round(100 * least.saved, 1) == 27.2 and (least.move.peak <= np.array([6.0, 2.5, 2.5]) * (1 + 1e-6)).all()
+    # the elbow branches are floats (the NaN rows of errors="mask" need them), and shown so
+    assert scope["signs"].dtype == np.float64 and scope["signs"].tolist() == [-1.0, -1.0, 1.0]
+    shown = re.search(r"signs = mech\.branches\(q_in\) +# (\[[^\]]*\])", README.read_text(encoding="utf-8"))
+    assert shown is not None and shown.group(1) == "[-1., -1., 1.]"
