@@ -135,6 +135,24 @@ def test_html_page_in_headless_chromium(tmp_path):
     assert changed.mean() > 0.005, "the robot did not move"
 
 
+@pytest.mark.skipif(executable() is None, reason="needs Chromium (Debian package chromium; .ci/run installs it)")
+def test_html_effort_readouts_are_clear_of_their_curves(tmp_path):
+    """Each effort plot's readout (τ2 [N·m] = ...) sits in a band above its curve, which the
+    plot's scale lets reach the top of the axes."""
+    path = animation.write(animation.simulation_scene(2, fps=5), str(tmp_path / "robot.html"))
+    boxes = """[...document.querySelectorAll('#side svg')].map(svg => {
+        const text = [...svg.querySelectorAll('text')].pop(), curve = svg.querySelector('polyline');
+        const t = text.getBBox(), c = curve.getBBox();
+        return [text.textContent, t.y + t.height, c.y];
+    })"""
+    with Browser(1200, 700) as browser:
+        browser.open(f"file://{path}")
+        shown = browser.evaluate(boxes)
+    assert [label.split(" = ")[0] for label, _, _ in shown] == ["τ1 [N]", "τ2 [N·m]", "τ3 [N·m]"]
+    for label, text_bottom, curve_top in shown:
+        assert text_bottom <= curve_top, label
+
+
 def test_animate_command(tmp_path, capsys):
     """--trajectory reads the trajectory files of asymbot torques (asymbot.trajectory_csv): the
     efforts are the closed form's, with the derivatives of the samples."""
