@@ -25,7 +25,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--params", metavar="FILE.toml", help="parameters (SI units); Table 1 if omitted")
     parser.add_argument(
         "--model", choices=MODELS, default="distributed",
-        help="masses: point masses (lumped) or rods (distributed, the default)",
+        help="masses: point masses (lumped) or rods (distributed) (default distributed)",
     )
     parser.set_defaults(func=run)
 
