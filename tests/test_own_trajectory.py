@@ -132,6 +132,48 @@ def test_from_samples_names_the_bad_sample() -> None:
         tr.from_samples(t, q=q, xd=q, mech=mech)
 
 
+# -- uniform grids and resampling -----------------------------------------------------------------
+
+
+def test_off_grid_names_the_first_sample_off_the_grid_of_the_first_step() -> None:
+    t = np.arange(424) * 1e-3
+    assert tr.off_grid(t) is None and tr.off_grid(t[:1]) is None
+    assert tr.off_grid(np.append(t, 0.423112928)) == 424  # plan.csv's final instant
+    jitter = t.copy()
+    jitter[100] += 1e-6
+    assert tr.off_grid(jitter) == 100
+
+
+def test_resample_is_exact_for_a_quintic_and_passes_through_the_samples(rng) -> None:
+    t = np.concatenate([[0.0], np.sort(rng.uniform(0.0, 0.5, 30)), [0.5]])
+    c = rng.normal(size=(6, 3))  # q(t) of degree 5 per joint
+    P = np.polynomial.polynomial
+    q, qd, qdd = (P.polyval(t, P.polyder(c, k)).T for k in range(3))
+    traj = tr.JointTrajectory(t, q, qd, qdd, name="poly")
+    grid = np.linspace(0.0, 0.5, 101)
+    out = tr.resample(traj, grid)
+    for k, got in enumerate((out.q, out.qd, out.qdd)):
+        want = P.polyval(grid, P.polyder(c, k)).T
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-9 * np.max(np.abs(want)))
+    back = tr.resample(traj, t)  # the samples themselves, with their rates and accelerations
+    for got, want in ((back.q, q), (back.qd, qd), (back.qdd, qdd)):
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * np.max(np.abs(want)))
+    assert out.name == "poly" and out.x is None and not out.q.flags.writeable
+    with pytest.raises(ValueError, match=r"resample within \[0, 0.5\] s"):
+        tr.resample(traj, [0.1, 0.6])
+
+
+def test_control_refuses_a_sampled_reference_off_a_uniform_grid() -> None:
+    s = paper.simulation(1, dt=1e-3)
+    t = np.append(s.t[:100], s.t[99] + 2e-4)
+    q, qd, qdd = (np.vstack([a[:100], a[99]]) for a in (s.q, s.qd, s.qdd))
+    ref = tr.JointTrajectory(t, q, qd, qdd)
+    with pytest.raises(ValueError, match=r"uniform time grid: sample 100 \(t = 0\.0992 s\) is 0\.0002 s after"):
+        asymbot.control.track(ref, "distributed")
+    run = asymbot.control.track(tr.resample(ref, np.linspace(0.0, t[-1], 100)), "distributed")
+    assert run.t[-1] == t[-1] and run.rate_hz == pytest.approx(99 / t[-1])
+
+
 # -- the command line on hand-written files -----------------------------------------------------------
 
 
