@@ -67,7 +67,7 @@ def test_every_vector_option_is_a_position_or_a_limit_separated_by_commas() -> N
     assert len(vectors) == 14, vectors  # torques 2, plan 6, min-effort 3, excite 3
     assert set(vectors.values()) == {_common.position, _common.limit}, vectors
     assert vectors["plan --at"] is vectors["min-effort --start"] is vectors["min-effort --goal"] is _common.position
-    assert vectors["min-effort --tau-max"] is vectors["torques --tau-max"] is vectors["excite --tau-max"] is _common.limit
+    assert {vectors[f"{c} --tau-max"] for c in ("min-effort", "torques", "excite", "plan")} == {_common.limit}
 
 
 @pytest.mark.parametrize("name", ["plan", "min-effort", "torques", "excite"])
