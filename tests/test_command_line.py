@@ -125,6 +125,36 @@ def test_a_bad_value_is_one_line_naming_the_option(argv: list[str], message: str
         assert leak not in line
 
 
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["min-effort", "--start", "0.5,0,0.3"], r"the start point \(0\.5, 0, 0\.3\) m: outside the workspace"),
+        (["min-effort", "--goal", "0,0,0.6"], r"the goal point \(0, 0, 0\.6\) m: "),
+        (["excite", "--out", "x.csv", "--duration", "3"],
+         r"whole number of periods of 2 s \(the base frequency is 0\.5 Hz\), got 3 s"),
+        (["excite", "--out", "x.csv", "--tau-max", "1"],
+         r"holding still at start = \(0, 0\.785398, 0\.785398\) needs \|tau\| = \(0, 1\.57\d, 1\.57\d\), over the "
+         r"effort limits \(1, 1, 1\)"),
+    ],
+)
+def test_a_message_speaks_of_what_the_user_gave(argv: list[str], message: str, tmp_path, capsys, monkeypatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    code, _, err = _main(argv, capsys)
+    line = _one_line(err)
+    assert code == 2 and re.search(message, line), line
+    for leak in ("np.float64", "array(", "base_frequency", "x_start", "min_effort", "n_samples"):
+        assert leak not in line
+
+
+def test_limits_say_what_they_got_as_numbers() -> None:
+    from asymbot.limits import ActuatorLimits
+
+    with pytest.raises(ValueError, match=r"^effort limits must be > 0 \(inf for none\), got 0$"):
+        ActuatorLimits(effort=0.0)
+    with pytest.raises(ValueError, match=r"got 1, -2, inf$"):
+        ActuatorLimits(speed=[1.0, -2.0, math.inf])
+
+
 def test_one_limit_is_for_all_three_and_inf_is_no_limit() -> None:
     assert _common.limit("60") == (60.0, 60.0, 60.0)
     assert _common.limit("60,inf,15") == (60.0, math.inf, 15.0)

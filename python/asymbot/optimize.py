@@ -161,7 +161,7 @@ class _Problem:
             try:
                 self._tau = np.asarray(self.mech.inverse_dynamics(q, qd, qdd, model=self.model))
             except AsymbotError as exc:
-                raise type(exc)(f"min_effort: a trial move leaves the workspace or nears a singularity "
+                raise type(exc)(f"a trial move of the optimiser leaves the workspace or nears a singularity "
                                 f"(shorten the move or use fewer basis functions): {exc}") from exc
             self._key = c.tobytes()
             self.evaluations += 1
@@ -197,6 +197,16 @@ class _Problem:
         q, qd, qdd = self.motion(c)
         x = np.asarray(self.mech.forward_kinematics(q))
         return Move(self.duration * self.u, q, qd, qdd, x, self._at(c).copy(), self.effort(c))
+
+
+def _joints(mech: Any, x: np.ndarray, which: str) -> np.ndarray:
+    """q of the end point ``x``; an error names the point."""
+    try:
+        return np.asarray(mech.inverse_kinematics(x))
+    except AsymbotError as exc:
+        err = type(exc)(f"the {which} point ({', '.join(f'{v:g}' for v in x)}) m: {exc}")
+        err.index = None
+        raise err from exc
 
 
 def min_effort(
@@ -241,8 +251,8 @@ def min_effort(
     lim = _limits(tau_max)
     which = np.flatnonzero(np.isfinite(lim))
     x_s, x_g = np.asarray(x_start, dtype=float), np.asarray(x_goal, dtype=float)
-    prob = _Problem(mech, model, np.asarray(mech.inverse_kinematics(x_s)), np.asarray(mech.inverse_kinematics(x_g)),
-                    float(T), n_basis, n_samples, w)
+    prob = _Problem(mech, model, _joints(mech, x_s, "start"), _joints(mech, x_g, "goal"), float(T), n_basis,
+                    n_samples, w)
     exact = gradient == "exact"
     constraints = []
     if which.size:

@@ -239,8 +239,8 @@ def excitation(
     periods = duration / period if math.isfinite(duration) and duration > 0 else math.nan
     if not (periods >= 1.0 - 1e-9 and abs(periods - round(periods)) <= 1e-9 * max(1.0, periods)):
         raise ValueError(
-            f"duration must be a whole number of periods of {period:g} s (base_frequency = {base_frequency:g} Hz), "
-            f"got {duration}"
+            f"duration must be a whole number of periods of {period:g} s (the base frequency is {base_frequency:g} "
+            f"Hz), got {duration:g} s"
         )
     if not (math.isfinite(dt) and 0.0 < dt <= period / (8 * harmonics)):
         raise ValueError(f"dt must be in (0, {period / (8 * harmonics):g}] s (8 samples a period of the top "
@@ -251,8 +251,9 @@ def excitation(
     check_margins(mech, start_q[None, :], tol=tol)
     g0 = np.abs(np.asarray(mech.gravity_forces(start_q, model=model)))
     if np.any(g0 >= np.array(limits.effort)):
-        raise AsymbotError(f"holding still at start = {start_q.tolist()} needs |tau| = {g0.tolist()}, "
-                           f"over the effort limits {list(limits.effort)}")
+        raise AsymbotError(f"holding still at start = ({', '.join(f'{v:g}' for v in start_q)}) needs |tau| = "
+                           f"({', '.join(f'{v:.4g}' for v in g0)}), over the effort limits "
+                           f"({', '.join(f'{v:g}' for v in limits.effort)})")
     base = base_parameters(mech, model)
     w = 2.0 * math.pi * base_frequency
     scale = np.array([v if math.isfinite(v) else d for v, d in zip(limits.speed, (0.5, 3.0, 3.0))])
