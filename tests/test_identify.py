@@ -373,6 +373,9 @@ def test_identify_command_names_bad_logs(experiment, tmp_path, capsys) -> None:
         "half": ([text[0] + ",qd1,qd2,qd3"] + [r + ",0,0,0" for r in text[1:]], r"give both qd1..qd3 and qdd1..qdd3"),
         "outside": (text[:1000] + [",".join([r.split(",")[0], "0.29"] + r.split(",")[2:]) for r in text[1000:1500]]
                     + text[1500:], r"outside\.csv line \d+: sample \d+: q = .*outside the workspace"),
+        # a last instant off the grid, as plan.csv has it
+        "grid": (text[:-1] + [",".join([f"{float(text[-1].split(',')[0]) - 4e-4:.15g}"] + text[-1].split(",")[1:])],
+                 rf"grid\.csv line {len(text)}: t is not uniformly sampled: the step before sample {len(text) - 2}"),
     }
     for name, (lines, match) in cases.items():
         bad = tmp_path / f"{name}.csv"

@@ -6,7 +6,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import sys
 
 from ..types import MODELS
 
@@ -15,8 +14,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "identify",
         help="identify the base parameters (masses, inertias, friction) from a log of q and tau",
-        description="Read a CSV log with the columns t, q1..q3, tau1..tau3 (optionally qd1..qd3 and qdd1..qdd3; "
-        "units in brackets allowed, SI units) and fit the base parameters by weighted least squares after "
+        description="Read a log (a trajectory file, docs/file-formats.md) with the columns t, q1..q3, tau1..tau3 "
+        "(optionally qd1..qd3 and qdd1..qdd3, both or neither, which are then used instead of derivatives of q; "
+        "x1..x3 are ignored: the encoders' q is what is measured; units in brackets allowed, SI units) and fit "
+        "the base parameters by weighted least squares after "
         "the IDIM-LS filtering and decimation, every mass, inertia and friction coefficient >= 0. Prints the "
         "estimates with their standard deviations and a note for each parameter held at its bound; with "
         "--out writes report.md, torque.png, residuals.png and identified.toml (for --params of the other "
@@ -49,16 +50,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    try:
-        from ..identify import fit
-        from ..identify._files import read_log, write_params, write_report
-    except ImportError as exc:
-        print(f"asymbot identify: error: {exc}", file=sys.stderr)
-        return 2
     from ..errors import AsymbotError
+    from ..identify import fit
+    from ..identify._files import read_log, write_params, write_report
     from ..mechanism import Mechanism
     from ..params import Params
-    from ._common import load_params
+    from ._common import fails_as, load_params
 
     params = load_params(args.params) or Params.paper()
     prior = load_params(args.prior) if args.prior else params
@@ -79,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
     # the verdict: the physical robot, or the reason there is none, whatever is printed or written
     identified = ident.params()
     if args.out:
-        try:
+        with fails_as(f"cannot write to {args.out}"):
             report = write_report(args.out, ident, args.data, prior_name, params_written=True)
             toml = os.path.join(args.out, "identified.toml")
             write_params(toml, identified, [
@@ -88,9 +85,6 @@ def run(args: argparse.Namespace) -> int:
                 f"{args.params or 'Table 1'}",
                 *(f"note: {n}" for n in ident.notes()),
             ])
-        except OSError as exc:
-            print(f"asymbot identify: error: cannot write to {args.out}: {exc.strerror or exc}", file=sys.stderr)
-            return 1
     if args.json:
         print(json.dumps(ident.as_dict()))
     else:

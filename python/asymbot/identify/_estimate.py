@@ -431,10 +431,12 @@ def fit(
     jitter = np.abs(steps - dt) / dt
     if jitter.max() > UNIFORM_TOL:
         i = int(np.argmax(jitter)) + 1
-        raise AsymbotError(
+        err = AsymbotError(
             f"t is not uniformly sampled: the step before sample {i} is {steps[i - 1]:.6g} s, the median "
             f"{dt:.6g} s (more than {100 * UNIFORM_TOL:g} % apart): resample the log onto a uniform grid"
         )
+        err.index = i  # a file's reader names its line
+        raise err
     still = check_motion(t, q, friction)
     fs = 1.0 / dt
     derive = qd is None
