@@ -40,7 +40,7 @@ from .task import Task
 
 __all__ = [
     "DEFAULT_TIMEOUT", "KINDS", "MAX_ATTEMPTS", "DaskExecutor", "EvaluationError", "Interrupted", "LocalExecutor",
-    "SchedulerError", "WorkerLost", "connect", "executor",
+    "SchedulerError", "WorkerLost", "connect", "distributed", "executor",
 ]
 
 #: Seconds to wait for a Dask scheduler before giving up.
@@ -306,15 +306,20 @@ class DaskExecutor:
         return sum(w.get("nthreads", 1) for w in self.client.scheduler_info().get("workers", {}).values()) or 1
 
 
+def distributed() -> Any:
+    """The module ``dask.distributed``, or an ImportError that says how to install it."""
+    try:
+        import dask.distributed
+    except ImportError as exc:
+        raise ImportError("a Dask cluster needs dask.distributed: pip install 'asymbot[dask]'") from exc
+    return dask.distributed
+
+
 def connect(address: str, timeout: float = DEFAULT_TIMEOUT) -> Any:
     """A ``dask.distributed.Client`` on the scheduler at ``address`` (e.g. tcp://HOST:8786);
     :class:`SchedulerError` if it does not answer within ``timeout`` s."""
     try:
-        from dask.distributed import Client
-    except ImportError as exc:
-        raise ImportError("a Dask cluster needs dask.distributed: pip install 'asymbot[dask]'") from exc
-    try:
-        return Client(address, timeout=timeout)
+        return distributed().Client(address, timeout=timeout)
     except (OSError, TimeoutError) as exc:  # dask raises OSError("Timed out trying to connect ...")
         raise SchedulerError(
             f"cannot reach the Dask scheduler at {address} within {timeout:g} s ({exc}); is `dask scheduler` "

@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..params import Params
-from .execute import DEFAULT_TIMEOUT, EvaluationError, Interrupted, WorkerLost, _evaluate, executor
+from .execute import DEFAULT_TIMEOUT, EvaluationError, Interrupted, WorkerLost, _evaluate, distributed, executor
 from .metrics import CONSTRAINTS, assemble, evaluate_params, merge
 from .store import RunDir, RunDirError, atomic_write, manifest
 from .task import Task
@@ -153,12 +153,13 @@ def run(task: Task, method: str = "lhs", n: int = 1000, seed: int | None = 0, cl
     empty = evaluate_params([], task)  # no design: checks the objective and the require bounds first
     if task.objective not in empty:
         raise ValueError(f"objective {task.objective!r} is not a metric (metrics: {', '.join(sorted(empty))})")
+    _imports(method, client)
+    from tqdm.auto import tqdm
+
     store = None
     if out is not None:
         identity = manifest(task, method, n, seed, chunk_size, popsize if method == "cmaes" else None)
         store = RunDir(os.fspath(out), identity, resume=resume, force=force)
-    from tqdm.auto import tqdm
-
     bar = tqdm(total=n, disable=None if progress is None else not progress, unit="design", desc="asymbot design",
                smoothing=0.1)
     sweep = None
@@ -177,6 +178,19 @@ def run(task: Task, method: str = "lhs", n: int = 1000, seed: int | None = 0, cl
     finally:
         bar.close()
     return Result(task, _table(cols), method, seed, retried=ex.retried, resumed=sweep.resumed)
+
+
+def _imports(method: str, client: Any) -> None:
+    """Import the optional modules that the run needs (pandas for the table, tqdm, cmaes for
+    CMA-ES, dask.distributed for a scheduler address) before anything is evaluated or written,
+    so that a missing one is named first."""
+    import pandas  # noqa: F401
+    import tqdm  # noqa: F401
+
+    if method == "cmaes":
+        import cmaes  # noqa: F401
+    if isinstance(client, str):
+        distributed()
 
 
 class _CtrlC:
