@@ -9,6 +9,7 @@ for chunk files to appear on disk, never for a time."""
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import json
 import os
@@ -28,6 +29,7 @@ import pytest
 from asymbot import design
 from asymbot.cli import main
 from asymbot.design import store
+from asymbot.design.metrics import evaluate_params
 
 pd = pytest.importorskip("pandas")
 pytest.importorskip("pyarrow")
@@ -423,27 +425,41 @@ def test_a_chunk_that_kills_every_worker_is_reported_after_the_others(small, tmp
     assert len(res.table) == 8 and res.resumed == 0
 
 
-def test_a_chunk_that_fails_is_reported_with_its_first_bad_design(small, tmp_path, monkeypatch) -> None:
+@dataclasses.dataclass(frozen=True)
+class FailsAt:
+    """``evaluate_params``, but a chunk that holds the design with L = ``bad`` raises (a bug);
+    it pickles, so a Dask worker runs it too."""
+
+    bad: float
+
+    def __call__(self, chunk, t):
+        if any(p.L == self.bad for p in chunk):
+            raise ZeroDivisionError("a bug")
+        return evaluate_params(chunk, t)
+
+
+@pytest.mark.parametrize("where", ["threads", "dask"])
+def test_a_chunk_that_fails_is_reported_with_its_first_bad_design(small, tmp_path, monkeypatch, where) -> None:
     from asymbot.design import execute
 
     values = design.sample(small, "lhs", 64, seed=8)
-    bad = float(values[21, 0])  # design 21, in the chunk of designs 16-23
-    real = execute.evaluate_params
-
-    def evaluate_params(chunk, t):
-        if any(p.L == bad for p in chunk):
-            raise ZeroDivisionError("a bug")
-        return real(chunk, t)
-
-    monkeypatch.setattr(execute, "evaluate_params", evaluate_params)
+    monkeypatch.setattr(execute, "evaluate_params", FailsAt(float(values[21, 0])))  # design 21: chunk 16-23
     out = tmp_path / "run"
-    with pytest.raises(design.EvaluationError) as info:
-        design.run(small, "lhs", 64, seed=8, workers=2, chunk_size=8, out=out, progress=False)
+    with contextlib.ExitStack() as stack:
+        if where == "dask":
+            distributed = pytest.importorskip("dask.distributed")
+            cluster = stack.enter_context(distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                                                   dashboard_address=None))
+            where_kw: dict = dict(client=stack.enter_context(distributed.Client(cluster)))
+        else:
+            where_kw = dict(workers=2)
+        with pytest.raises(design.EvaluationError) as info:
+            design.run(small, "lhs", 64, seed=8, chunk_size=8, out=out, progress=False, **where_kw)
     names = ", ".join(f"{k} = {float(v)!r}" for k, v in zip(small.names, values[21]))
     assert str(info.value) == (f"1 of 8 chunks failed; the others are written to {out}: designs 16-23: "
                                f"ZeroDivisionError: a bug; the first design that fails alone: design 21 ({names})")
     assert len(_chunks(out)) == 7  # every other chunk is done and kept
-    monkeypatch.setattr(execute, "evaluate_params", real)  # the bug fixed
+    monkeypatch.undo()  # the bug fixed
     again = design.run(small, "lhs", 64, seed=8, workers=2, chunk_size=8, out=out, resume=True, progress=False)
     assert again.resumed == 56
     pd.testing.assert_frame_equal(again.table, design.run(small, "lhs", 64, seed=8, workers=1, progress=False).table,
