@@ -115,6 +115,26 @@ fn small_batches_allocate_nothing_either() {
 }
 
 #[test]
+fn a_large_batch_kept_on_the_calling_thread_allocates_nothing() {
+    let n = 2 * asymbot::batch::PARALLEL_THRESHOLD;
+    let q: Vec<f64> = (0..3 * n).map(|i| if i % 3 == 0 { 0.0 } else { 0.8 }).collect();
+    let mut x = vec![0.0f64; 3 * n];
+    let m = Mechanism::new(Params::paper());
+    let alone = m.with_parallel(false);
+    assert!(m.parallel() && !alone.parallel());
+    let before = allocations();
+    alone.forward_kinematics_batch(&q, &mut x, OnError::Raise).unwrap();
+    assert_eq!(allocations() - before, 0);
+    // the same batch spread over the pool allocates its task list on this thread
+    let spread = allocations();
+    m.forward_kinematics_batch(&q, &mut x, OnError::Raise).unwrap();
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if threads > 1 && std::env::var_os("RAYON_NUM_THREADS").is_none() {
+        assert!(allocations() > spread);
+    }
+}
+
+#[test]
 fn a_planner_reused_on_a_path_allocates_nothing() {
     use asymbot::plan::{Limits, MarginLimits, Planner, TaskPath};
     // a straight stroke of 0.2 m along x1 at x3 = 0.3, 500 grid points

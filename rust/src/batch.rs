@@ -1,6 +1,7 @@
 //! Batched calls over N samples stored row-major in flat slices (N×3 → 3N values), as numpy
 //! lays out (N, 3) arrays. With the `parallel` feature, large batches are split over all
-//! cores. Samples are computed four or eight at a time through the lane-generic kernels of
+//! cores (unless the mechanism keeps them on the calling thread:
+//! [`Mechanism::with_parallel`]). Samples are computed four or eight at a time through the lane-generic kernels of
 //! [`crate::mechanism`], compiled for the SIMD level chosen at run time ([`crate::simd`]);
 //! a group with a sample the lanes cannot vouch for goes through the scalar path sample by
 //! sample, which computes it or names its error, so the batched results equal the scalar
@@ -65,7 +66,7 @@ pub fn map_rows<const NI: usize, const W: usize, F>(
 where
     F: Fn([Vector3<f64>; NI]) -> Result<[f64; W], Error> + Sync,
 {
-    drive::<NI, W, 1, 1, Baseline, _, _>(inputs, [out], &[W], None, OnError::Raise, NoGroups, |i| {
+    drive::<NI, W, 1, 1, Baseline, _, _>(inputs, [out], &[W], None, OnError::Raise, true, NoGroups, |i| {
         f(inputs.map(|a| row(a, i)))
     })
     .map(|_| ())
@@ -76,12 +77,16 @@ where
 /// (writing nothing), and otherwise one by one through `one(i)`, each chunk compiled for the
 /// instruction set `I`. Each row of `W` values is the concatenation of the `K` outputs, of
 /// `widths` values each. A [`BatchError`] names the failing sample's first input as `name`.
+/// With `parallel` (and the `parallel` feature), a batch of [`PARALLEL_THRESHOLD`] samples
+/// or more is split over rayon's threads.
+#[allow(clippy::too_many_arguments)]
 fn drive<const NI: usize, const W: usize, const K: usize, const L: usize, I: Isa, G, R>(
     inputs: [&[f64]; NI],
     outs: [&mut [f64]; K],
     widths: &[usize],
     name: Option<&'static str>,
     on_error: OnError<'_>,
+    parallel: bool,
     group: G,
     one: R,
 ) -> Result<usize, BatchError>
@@ -103,8 +108,10 @@ where
     let run = |start: usize, outs: [&mut [f64]; K], codes: Option<&mut [u8]>| -> Result<usize, BatchError> {
         I::run(Chunk::<NI, W, K, L, G, R> { start, outs, codes, inputs, widths, name, group: &group, one: &one })
     };
+    #[cfg(not(feature = "parallel"))]
+    let _ = parallel;
     #[cfg(feature = "parallel")]
-    if n >= PARALLEL_THRESHOLD && rayon::current_num_threads() > 1 {
+    if parallel && n >= PARALLEL_THRESHOLD && rayon::current_num_threads() > 1 {
         use rayon::prelude::*;
         // whole groups in every chunk but the last
         let chunk = n.div_ceil(8 * rayon::current_num_threads()).max(1024).next_multiple_of(L);
@@ -353,7 +360,7 @@ impl Mechanism {
         // `at!(S, L, I, paired 2L)` two side by side (`Pair<S>`), the batch's last rows in one
         macro_rules! at {
             (@drive $l:literal, $isa:ty, $groups:expr) => {
-                drive::<NI, W, K, $l, $isa, _, _>(inputs, outs, widths, Some(name), on_error, $groups, one)
+                drive::<NI, W, K, $l, $isa, _, _>(inputs, outs, widths, Some(name), on_error, self.parallel(), $groups, one)
             };
             ($s:ty, $l:literal, $isa:ty) => {
                 at!(@drive $l, $isa, InLanes::<R, $s, $isa, $l, W>(rows, PhantomData))
@@ -547,9 +554,16 @@ impl Mechanism {
         signs: &mut [f64],
         on_error: OnError<'_>,
     ) -> Result<usize, BatchError> {
-        drive::<2, 3, 1, 1, Baseline, _, _>([q, x], [signs], &[3], Some("q"), on_error, NoGroups, |i| {
-            self.branches_at(&row(q, i), &row(x, i))
-        })
+        drive::<2, 3, 1, 1, Baseline, _, _>(
+            [q, x],
+            [signs],
+            &[3],
+            Some("q"),
+            on_error,
+            self.parallel(),
+            NoGroups,
+            |i| self.branches_at(&row(q, i), &row(x, i)),
+        )
     }
 
     /// Batched [`Mechanism::margins_at`]: (q, x) (3N each) → margins (4N), one sample at a
@@ -560,9 +574,16 @@ impl Mechanism {
         margins: &mut [f64],
         on_error: OnError<'_>,
     ) -> Result<usize, BatchError> {
-        drive::<2, 4, 1, 1, Baseline, _, _>([q, x], [margins], &[4], Some("q"), on_error, NoGroups, |i| {
-            self.margins_at(&row(q, i), &row(x, i))
-        })
+        drive::<2, 4, 1, 1, Baseline, _, _>(
+            [q, x],
+            [margins],
+            &[4],
+            Some("q"),
+            on_error,
+            self.parallel(),
+            NoGroups,
+            |i| self.margins_at(&row(q, i), &row(x, i)),
+        )
     }
 
     /// Batched [`Mechanism::jacobians`]: q (3N) → Jx, Jq (9N each, row-major 3×3 blocks).

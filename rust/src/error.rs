@@ -110,7 +110,9 @@ pub enum Error {
 }
 
 /// The code of each kind of error in the masked batch mode (`0` is success). Stable: the
-/// numbers are part of the API (`asymbot_rs.ERROR_CODES` in Python).
+/// numbers are part of the API (`asymbot_rs.ERROR_CODES` in Python, the `ASYMBOT_STATUS_*`
+/// constants and the statuses of the C API, whose header is generated from this enum). The
+/// codes from 12 (`NullPointer`) on are the kinds only a C caller meets.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[repr(u8)]
 pub enum ErrorCode {
@@ -138,11 +140,24 @@ pub enum ErrorCode {
     InvalidParameter = 10,
     /// |J_q22| or |J_q33| / (a1 a2) below the threshold (an arm stretched or folded)
     SingularJq = 11,
+    /// a pointer argument is NULL (C API)
+    NullPointer = 12,
+    /// a model number is neither `ASYMBOT_LUMPED` nor `ASYMBOT_DISTRIBUTED` (C API)
+    UnknownModel = 13,
+    /// a parameter name is no field of the parameters (C API)
+    UnknownParameter = 14,
+    /// a file cannot be read, or is not valid TOML (C API)
+    FileError = 15,
+    /// an output buffer overlaps an input or another output, is misaligned, or a sample
+    /// count's buffers exceed the address space (C API)
+    InvalidBuffer = 16,
+    /// a bug: a panic caught at the C boundary (C API)
+    InternalError = 17,
 }
 
 impl ErrorCode {
     /// Every code, in order.
-    pub const ALL: [ErrorCode; 12] = [
+    pub const ALL: [ErrorCode; 18] = [
         ErrorCode::Ok,
         ErrorCode::NonFiniteInput,
         ErrorCode::NonFiniteResult,
@@ -155,10 +170,17 @@ impl ErrorCode {
         ErrorCode::MassMatrixNotPositiveDefinite,
         ErrorCode::InvalidParameter,
         ErrorCode::SingularJq,
+        ErrorCode::NullPointer,
+        ErrorCode::UnknownModel,
+        ErrorCode::UnknownParameter,
+        ErrorCode::FileError,
+        ErrorCode::InvalidBuffer,
+        ErrorCode::InternalError,
     ];
 
-    /// A short snake_case name ("out_of_reach", …).
-    pub fn name(self) -> &'static str {
+    /// A short snake_case name ("out_of_reach", …) (`const`: the C API's NUL-terminated
+    /// names are built from it at compile time).
+    pub const fn name(self) -> &'static str {
         match self {
             ErrorCode::Ok => "ok",
             ErrorCode::NonFiniteInput => "non_finite_input",
@@ -172,6 +194,12 @@ impl ErrorCode {
             ErrorCode::MassMatrixNotPositiveDefinite => "mass_matrix_not_positive_definite",
             ErrorCode::InvalidParameter => "invalid_parameter",
             ErrorCode::SingularJq => "singular_jq",
+            ErrorCode::NullPointer => "null_pointer",
+            ErrorCode::UnknownModel => "unknown_model",
+            ErrorCode::UnknownParameter => "unknown_parameter",
+            ErrorCode::FileError => "file_error",
+            ErrorCode::InvalidBuffer => "invalid_buffer",
+            ErrorCode::InternalError => "internal_error",
         }
     }
 }

@@ -28,6 +28,8 @@ pub struct Mechanism {
     singular_tol: f64,
     /// the SIMD level of the batched calls, if not [`simd::level`]
     simd: Option<simd::Level>,
+    /// whether large batches may spread over rayon's threads (see [`Mechanism::with_parallel`])
+    parallel: bool,
 }
 
 /// (x, ẋ, ẍ) of the end effector.
@@ -423,7 +425,12 @@ impl Mechanism {
     /// A mechanism with the default singularity threshold
     /// ([`DEFAULT_SINGULAR_TOL`] on |det Jx|/a2² and on sin θ_H of the parallelogram).
     pub fn new(params: Params) -> Self {
-        Mechanism { coefficients: Coefficients::new(params), singular_tol: DEFAULT_SINGULAR_TOL, simd: None }
+        Mechanism {
+            coefficients: Coefficients::new(params),
+            singular_tol: DEFAULT_SINGULAR_TOL,
+            simd: None,
+            parallel: true,
+        }
     }
 
     /// The same mechanism with another singularity threshold (finite, ≥ 0).
@@ -441,6 +448,19 @@ impl Mechanism {
             return Err(simd::Unavailable(level));
         }
         Ok(Mechanism { simd: Some(level), ..self })
+    }
+
+    /// The same mechanism with its batched calls spread over rayon's threads from
+    /// [`crate::batch::PARALLEL_THRESHOLD`] samples on (`true`, the default; with the
+    /// `parallel` feature only), or always on the calling thread (`false`: no hand-off to a
+    /// pool, no allocation, as a real-time caller needs whatever features cargo unified).
+    pub fn with_parallel(self, parallel: bool) -> Self {
+        Mechanism { parallel, ..self }
+    }
+
+    /// Whether large batches may spread over rayon's threads ([`Mechanism::with_parallel`]).
+    pub fn parallel(&self) -> bool {
+        self.parallel
     }
 
     /// The SIMD level of the batched calls: the one given to [`Mechanism::with_simd_level`],

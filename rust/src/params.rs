@@ -194,15 +194,76 @@ pub mod pi {
     pub const FC: usize = 13;
 }
 
-impl RawParams {
-    /// Sets each slender-rod inertia (I_AC, I_CE, I_par) for which `keep(name)` is false to
-    /// m·a²/12 of its bar's current mass and length: the defaults follow the masses and
-    /// lengths unless the inertias were given.
-    pub fn follow_rods(&mut self, keep: impl Fn(&str) -> bool) {
-        for (inertia, m, a) in ROD_INERTIAS {
-            if !keep(inertia) {
-                let v = rod_inertia(self.get(m).unwrap_or(0.0), self.get(a).unwrap_or(0.0));
-                self.set(inertia, v);
+/// Parameter fields as a caller edits them: the values, and which slender-rod inertias
+/// ([`ROD_INERTIAS`]) follow their bars (m·a²/12 of the bar's current mass and length)
+/// rather than hold a value given. The one home of the completion rules of every front end
+/// (Python's `Params`, its `replace` and parameter files; the C API's parameters): a field
+/// not given keeps its Table 1 value ([`Fields::default`]), and an inertia not given
+/// follows its bar through every later change of the bar's mass or length.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Fields {
+    raw: RawParams,
+    /// whether each inertia of [`ROD_INERTIAS`] follows its bar
+    follows: [bool; 3],
+}
+
+impl Default for Fields {
+    /// Table 1, every inertia following its bar.
+    fn default() -> Self {
+        Fields { raw: RawParams::default(), follows: [true; 3] }
+    }
+}
+
+impl Fields {
+    /// Sets the field called `name` (an inertia so set holds its value from then on) and the
+    /// inertias that follow their bars to the bars' current rods; `false` if there is no such
+    /// field.
+    pub fn set(&mut self, name: &str, value: f64) -> bool {
+        if !self.raw.set(name, value) {
+            return false;
+        }
+        if let Some(i) = ROD_INERTIAS.iter().position(|(inertia, _, _)| *inertia == name) {
+            self.follows[i] = false;
+        }
+        self.follow_rods();
+        true
+    }
+
+    /// Makes the inertia called `name` follow its bar again; `false` if `name` is none of
+    /// [`ROD_INERTIAS`].
+    pub fn follow(&mut self, name: &str) -> bool {
+        let Some(i) = ROD_INERTIAS.iter().position(|(inertia, _, _)| *inertia == name) else { return false };
+        self.follows[i] = true;
+        self.follow_rods();
+        true
+    }
+
+    /// Whether the field called `name` is an inertia that follows its bar.
+    pub fn follows(&self, name: &str) -> bool {
+        ROD_INERTIAS.iter().zip(self.follows).any(|((inertia, _, _), f)| f && *inertia == name)
+    }
+
+    /// The field called `name`, if there is one.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        self.raw.get(name)
+    }
+
+    /// The values, unvalidated.
+    pub fn raw(&self) -> RawParams {
+        self.raw
+    }
+
+    /// The values, validated ([`Params::new`]).
+    pub fn params(&self) -> Result<Params, Error> {
+        Params::new(self.raw)
+    }
+
+    /// Each inertia that follows its bar set to m·a²/12 of the bar's current mass and length.
+    fn follow_rods(&mut self) {
+        for ((inertia, m, a), follows) in ROD_INERTIAS.into_iter().zip(self.follows) {
+            if follows {
+                let v = rod_inertia(self.raw.get(m).unwrap_or(0.0), self.raw.get(a).unwrap_or(0.0));
+                self.raw.set(inertia, v);
             }
         }
     }
@@ -369,10 +430,17 @@ mod tests {
     }
 
     #[test]
-    fn rod_inertias_follow_their_bars() {
-        let mut raw = RawParams { m2: 0.6, I_AC: 1.0, ..RawParams::default() };
-        raw.follow_rods(|name| name == "I_AC");
-        assert_eq!(raw.I_CE, rod_inertia(0.6, 0.3));
-        assert_eq!(raw.I_AC, 1.0);
+    fn rod_inertias_follow_their_bars_unless_set() {
+        let mut f = Fields::default();
+        assert!(f.set("m2", 0.6) && f.set("I_AC", 1.0));
+        assert_eq!(f.raw().I_CE, rod_inertia(0.6, 0.3));
+        assert_eq!(f.raw().I_AC, 1.0);
+        // a length changed later moves the rods that follow, not the inertia set
+        assert!(f.set("a1", 0.25) && f.set("a2", 0.35));
+        assert_eq!((f.raw().I_AC, f.raw().I_CE), (1.0, rod_inertia(0.6, 0.35)));
+        assert!(f.follows("I_CE") && !f.follows("I_AC") && !f.follows("m1"));
+        assert!(f.follow("I_AC") && f.raw().I_AC == rod_inertia(0.2, 0.25));
+        assert!(!f.set("nope", 1.0) && !f.follow("m1"));
+        assert_eq!(Fields::default().params(), Ok(Params::paper()));
     }
 }

@@ -39,8 +39,9 @@ impl Level {
     /// Every level, the narrowest first.
     pub const ALL: [Level; 4] = [Level::Scalar, Level::Sse2, Level::Avx2, Level::Avx512];
 
-    /// The name `ASYMBOT_SIMD` and `asymbot_rs.simd_level()` use.
-    pub fn name(self) -> &'static str {
+    /// The name `ASYMBOT_SIMD` and `asymbot_rs.simd_level()` use (`const`: the C API's
+    /// NUL-terminated names are built from it at compile time).
+    pub const fn name(self) -> &'static str {
         match self {
             Level::Scalar => "scalar",
             Level::Sse2 => "sse2",

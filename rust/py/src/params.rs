@@ -8,7 +8,7 @@ use pyo3::types::{PyBool, PyDict, PyMapping};
 
 use super::convert::{core_err, is_complex, repr};
 use super::ParameterError;
-use asymbot::params::{RawParams, FIELD_NAMES, ROD_INERTIAS};
+use asymbot::params::{Fields, RawParams, FIELD_NAMES};
 use asymbot::Params;
 
 fn real(name: &str, v: &Bound<'_, PyAny>) -> PyResult<f64> {
@@ -19,11 +19,11 @@ fn real(name: &str, v: &Bound<'_, PyAny>) -> PyResult<f64> {
         .map_err(|_| ParameterError::new_err(format!("parameter {name} must be a real number, got {}", repr(v))))
 }
 
-/// Table 1 with the fields of `mapping` changed. Unknown keys raise ParameterError; an
-/// inertia given as None (or not given) is the slender rod of its bar.
+/// Table 1 with the fields of `mapping` changed (the completion rules of
+/// [`asymbot::params::Fields`]). Unknown keys raise ParameterError; an inertia given as None
+/// (or not given) is the slender rod of its bar.
 fn from_mapping(mapping: &Bound<'_, PyMapping>) -> PyResult<Params> {
-    let mut raw = RawParams::default();
-    let (mut given, mut unknown) = (Vec::new(), Vec::new());
+    let (mut fields, mut unknown) = (Fields::default(), Vec::new());
     for item in mapping.items()?.iter() {
         let (key, value): (Bound<'_, PyAny>, Bound<'_, PyAny>) = item.extract()?;
         let name: String = key
@@ -33,18 +33,16 @@ fn from_mapping(mapping: &Bound<'_, PyMapping>) -> PyResult<Params> {
             unknown.push(name);
             continue;
         };
-        if value.is_none() && ROD_INERTIAS.iter().any(|(i, _, _)| *i == field) {
-            continue;
+        // None for an inertia: it follows its bar (for another field, real() refuses it)
+        if !(value.is_none() && fields.follow(field)) {
+            fields.set(field, real(field, &value)?);
         }
-        raw.set(field, real(field, &value)?);
-        given.push(field);
     }
     if !unknown.is_empty() {
         unknown.sort();
         return Err(ParameterError::new_err(format!("unknown parameter(s): {}", unknown.join(", "))));
     }
-    raw.follow_rods(|name| given.contains(&name));
-    Params::new(raw).map_err(core_err(mapping.py()))
+    fields.params().map_err(core_err(mapping.py()))
 }
 
 /// Validated parameters from None (Table 1), a mapping, or an object with every field.
