@@ -279,4 +279,7 @@ def test_the_error_codes_are_the_documented_ones() -> None:
         0: "ok", 1: "non_finite_input", 2: "non_finite_result", 3: "out_of_reach", 4: "parallelogram_out_of_reach",
         5: "other_assembly_mode", 6: "singular_jx", 7: "singular_parallelogram", 8: "coincident_circles",
         9: "mass_matrix_not_positive_definite", 10: "invalid_parameter", 11: "singular_jq",
+        # the kinds only a C caller meets (the statuses of the C API)
+        12: "null_pointer", 13: "unknown_model", 14: "unknown_parameter", 15: "file_error", 16: "invalid_buffer",
+        17: "internal_error",
     }
