@@ -1,6 +1,6 @@
 //! A 10 kHz computed-torque loop over the paper's simulation 2 (eq. 16–18, k = 10, 25, 35,
 //! 1 s) against a simulated plant (distributed-mass model, RK4, zero-order hold).
-//! Prints the median and worst controller step time and the tracking error, for a
+//! Prints the controller step's p50, p99 and worst time and the tracking error, for a
 //! controller built on the lumped model and one built on the distributed model.
 //!
 //! `cargo run --release --example control_loop`
@@ -19,8 +19,8 @@ fn main() -> Result<(), asymbot::Error> {
     let steps = rate as usize; // 1 s
     let mech = Mechanism::new(Params::paper());
     println!("computed-torque loop at {rate} Hz over simulation 2 (1 s), plant: distributed model, RK4");
-    println!("| controller model | median step [ns] | worst step [ns] | max |e| q1 [m] | max |e| q2 [rad] | max |e| q3 [rad] | max eq.1 drift [m^2] |");
-    println!("|---|---|---|---|---|---|---|");
+    println!("| controller model | p50 step [ns] | p99 step [ns] | worst step [ns] | max |e| q1 [m] | max |e| q2 [rad] | max |e| q3 [rad] | max eq.1 drift [m^2] |");
+    println!("|---|---|---|---|---|---|---|---|");
     for ctrl_model in [Model::Lumped, Model::Distributed] {
         let ctrl = ComputedTorque::critically_damped(mech, ctrl_model, 2.0 * PI * 20.0)?;
         let (q0, qd0, _) = SIMULATION_2.at(0.0);
@@ -38,8 +38,9 @@ fn main() -> Result<(), asymbot::Error> {
         }
         times.sort_unstable();
         println!(
-            "| {ctrl_model:?} | {} | {} | {:.3e} | {:.3e} | {:.3e} | {:.1e} |",
+            "| {ctrl_model:?} | {} | {} | {} | {:.3e} | {:.3e} | {:.3e} | {:.1e} |",
             times[times.len() / 2],
+            times[times.len() * 99 / 100],
             times[times.len() - 1],
             err[0],
             err[1],
