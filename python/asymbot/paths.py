@@ -68,9 +68,21 @@ _POWER = np.array(
 )
 
 
+def _norms(v: np.ndarray) -> np.ndarray:
+    """|v| of each row of ``v`` (N, 3), summed in a fixed order (see :func:`_bezier`)."""
+    return np.sqrt(v[:, 0] * v[:, 0] + v[:, 1] * v[:, 1] + v[:, 2] * v[:, 2])
+
+
 def _bezier(control: np.ndarray, sigma: np.ndarray, length: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """x(s), x′(s), x″(s) of the blend with control points ``control`` (6, 3) at σ = s/ℓ."""
-    c = _POWER @ control  # (6, 3) power coefficients
+    """x(s), x′(s), x″(s) of the blend with control points ``control`` (6, 3) at σ = s/ℓ.
+
+    Every sum here and in the blend's shape is written out in a fixed order, with no BLAS
+    product (whose order and use of FMA differ between CPUs): the shape search then takes the
+    same steps on every CPU, and the Rust builder (``asymbot::plan::path``) gives the same
+    numbers."""
+    c = _POWER[:, 0, None] * control[0]  # (6, 3) power coefficients C = _POWER @ B
+    for i in range(1, 6):
+        c = c + _POWER[:, i, None] * control[i]
     sig = sigma[:, None]
     x = c[5]
     dx = 5.0 * c[5]
@@ -97,8 +109,9 @@ def _peak_curvature(turn: float, lam: float, n: int = 2001) -> float:
     """Peak curvature of the blend of a turn by ``turn`` rad with setback 1 and shape ``lam``."""
     ctrl = _controls(np.zeros(3), np.array([1.0, 0.0, 0.0]), np.array([math.cos(turn), math.sin(turn), 0.0]), 1.0, lam)
     _, d, dd = _bezier(ctrl, np.linspace(0.0, 1.0, n), lam)
-    cross = np.linalg.norm(np.cross(d, dd), axis=1)
-    return float(np.max(cross / np.linalg.norm(d, axis=1) ** 3))
+    cross = _norms(np.cross(d, dd))
+    speed = _norms(d)
+    return float(np.max(cross / (speed * speed * speed)))
 
 
 @lru_cache(maxsize=256)
@@ -169,7 +182,7 @@ class Stroke:
         if not (math.isfinite(radius) and radius > 0.0):
             raise ParameterError(f"radius must be finite and > 0 within a stroke, got {radius}")
         seg = np.diff(p, axis=0)
-        lengths = np.linalg.norm(seg, axis=1)
+        lengths = _norms(seg)
         if np.any(lengths <= 1e-12):
             i = int(np.argmax(lengths <= 1e-12))
             raise ParameterError(f"waypoints {i} and {i + 1} coincide")
@@ -177,7 +190,8 @@ class Stroke:
         setbacks = np.zeros(len(p))  # at each waypoint
         shapes: dict[int, float] = {}
         for k in range(1, len(p) - 1):
-            turn = math.acos(float(np.clip(dirs[k - 1] @ dirs[k], -1.0, 1.0)))
+            a, b = dirs[k - 1], dirs[k]
+            turn = math.acos(min(max(float(a[0] * b[0] + a[1] * b[1] + a[2] * b[2]), -1.0), 1.0))
             if turn <= 1e-9:
                 continue
             if turn > MAX_TURN:
@@ -403,7 +417,7 @@ def polyline(points: Sequence[Sequence[float]] | np.ndarray, radius: float = 0.0
 def _segment(a: np.ndarray, b: np.ndarray) -> Stroke:
     """A straight stroke from a to b."""
     d = b - a
-    length = float(np.linalg.norm(d))
+    length = float(_norms(d[None])[0])
     if length <= 1e-12:
         raise ParameterError(f"waypoints {a.tolist()} and {b.tolist()} coincide")
     piece = _Piece(0.0, length, np.array([a, d / length]), False)
