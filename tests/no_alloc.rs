@@ -127,9 +127,9 @@ fn a_planner_reused_on_a_path_allocates_nothing() {
     let path = TaskPath { s: &s, x: &x, xp: &xp, xpp: &xpp, pieces: &pieces, sd_cap: &[] };
     let limits = Limits::efforts([60.0, 15.0, 15.0]).unwrap();
     let mut p = Planner::new(Mechanism::new(Params::paper()), Model::Distributed, limits, MarginLimits::default());
-    let first = p.plan(&path, &Vector3::zeros()).unwrap();
+    let first = p.plan(&path).unwrap();
     let before = allocations();
-    let again = p.plan(&path, &Vector3::new(0.0, 0.01, 0.0)).unwrap();
+    let again = p.plan_translated(&path, &Vector3::new(0.0, 0.01, 0.0)).unwrap();
     assert_eq!(allocations() - before, 0);
     assert!(first > 0.0 && again > 0.0);
 }

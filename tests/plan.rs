@@ -1,15 +1,18 @@
-//! The time-optimal planner on the Adept cycle of `tests/data/adept_cycle.json` (written by
-//! `tests/data/make_adept_cycle.py`): the efforts at the grid points, recomputed through the
-//! checked scalar calls, stay within the limits; friction is accounted for conservatively;
-//! the batch over translated copies agrees with single plans; bad input names the grid point.
+//! The time-optimal planner on the Adept cycle of README.md (`asymbot::plan::path`): the
+//! cycle times of README.md; the efforts at the grid points, recomputed through the checked
+//! scalar calls, stay within the limits; friction is accounted for conservatively; the batch
+//! over translated copies agrees with single plans; inf means no limit; bad input names the
+//! grid point.
 
-use asymbot::plan::{self, Limits, MarginLimits, PlanBatchError, PlanError, Planner, NONE};
-use asymbot::{Error, ErrorCode, Mechanism, Model, OnError, Params, RawParams};
+use asymbot::error::{Cause, GridPoint, Located, Place};
+use asymbot::plan::path::Axis;
+use asymbot::plan::{self, Limits, MarginLimits, Planner, NONE};
+use asymbot::{BatchError, Error, ErrorCode, Mechanism, Model, OnError, Params, RawParams};
 use nalgebra::Vector3;
 
 #[path = "support/adept.rs"]
 mod adept;
-use adept::{fixture, Fixture};
+use adept::{cycle, fixture, Fixture};
 
 fn row(a: &[f64], i: usize) -> Vector3<f64> {
     Vector3::new(a[3 * i], a[3 * i + 1], a[3 * i + 2])
@@ -45,12 +48,24 @@ fn worst_effort(mech: &Mechanism, f: &Fixture, p: &Planner, model: Model) -> f64
     worst
 }
 
+/// README.md: 0.4231 s along x1 from (−0.1525, 0, 0.32), 0.3471 s along x2 from
+/// (0, −0.1525, 0.32).
+#[test]
+fn the_cycle_times_are_those_of_the_readme() {
+    let mech = Mechanism::new(Params::paper());
+    for (at, axis, readme) in [([-0.1525, 0.0, 0.32], Axis::X1, 0.4231), ([0.0, -0.1525, 0.32], Axis::X2, 0.3471)] {
+        let f = cycle(at, axis);
+        let time = planner(mech, &f).plan(&f.path()).unwrap();
+        assert!((time - readme).abs() < 5e-5, "{axis:?}: {time}");
+    }
+}
+
 #[test]
 fn the_grid_points_are_within_the_limits_and_some_limit_is_met() {
     let f = fixture();
     let mech = Mechanism::new(Params::paper());
     let mut p = planner(mech, &f);
-    let time = p.plan(&f.path(), &Vector3::zeros()).unwrap();
+    let time = p.plan(&f.path()).unwrap();
     assert!(time > 0.3 && time < 0.6, "{time}");
     let worst = worst_effort(&mech, &f, &p, Model::Distributed);
     assert!(worst <= 1.0 + 1e-9 && worst > 1.0 - 1e-9, "{worst}");
@@ -71,12 +86,12 @@ fn the_grid_points_are_within_the_limits_and_some_limit_is_met() {
 #[test]
 fn friction_is_accounted_for_conservatively() {
     let f = fixture();
-    let frictionless = planner(Mechanism::new(Params::paper()), &f).plan(&f.path(), &Vector3::zeros()).unwrap();
+    let frictionless = planner(Mechanism::new(Params::paper()), &f).plan(&f.path()).unwrap();
     // Coulomb friction alone: exact, one pass
     let coulomb = Params::new(RawParams { fc1: 3.0, fc2: 0.3, fc3: 0.3, ..RawParams::default() }).unwrap();
     let mech = Mechanism::new(coulomb);
     let mut p = planner(mech, &f);
-    let with_coulomb = p.plan(&f.path(), &Vector3::zeros()).unwrap();
+    let with_coulomb = p.plan(&f.path()).unwrap();
     assert_eq!(p.profile().passes, 1);
     let worst = worst_effort(&mech, &f, &p, Model::Distributed);
     assert!(worst <= 1.0 + 1e-9 && worst > 1.0 - 1e-6, "{worst}");
@@ -86,7 +101,7 @@ fn friction_is_accounted_for_conservatively() {
     let viscous = Params::new(RawParams { fv1: 8.0, fv2: 0.4, fv3: 0.4, ..RawParams::default() }).unwrap();
     let mech = Mechanism::new(viscous);
     let mut p = planner(mech, &f);
-    let with_viscous = p.plan(&f.path(), &Vector3::zeros()).unwrap();
+    let with_viscous = p.plan(&f.path()).unwrap();
     let passes = p.profile().passes;
     let worst = worst_effort(&mech, &f, &p, Model::Distributed);
     assert!(passes > 1, "{passes}");
@@ -106,32 +121,77 @@ fn a_batch_of_translated_paths_agrees_with_single_plans() {
     let failed = plan::durations(&p, &f.path(), &offsets, &mut times, OnError::Mask(&mut codes)).unwrap();
     assert_eq!(failed, 1);
     for (k, time) in times.iter().take(2).enumerate() {
-        let single = planner(mech, &f).plan(&f.path(), &row(&offsets, k)).unwrap();
+        let single = planner(mech, &f).plan_translated(&f.path(), &row(&offsets, k)).unwrap();
         assert_eq!(*time, single);
     }
     assert!(times[2].is_nan());
     assert_eq!(codes, [0, 0, ErrorCode::OutOfReach as u8]);
     let err = plan::durations(&p, &f.path(), &offsets, &mut times, OnError::Raise).unwrap_err();
-    assert!(matches!(err, PlanBatchError { index: 2, error: PlanError::Path { .. } }), "{err}");
+    assert!(
+        matches!(
+            err,
+            BatchError { index: 2, error: Error::Located(Located { cause: Cause::OutOfWorkspace { .. }, .. }), .. }
+        ),
+        "{err}"
+    );
+    // the message names the path, its offset and the grid point; converted into an Error, the same
+    let text = err.to_string();
+    assert!(
+        text.starts_with("sample 2: offset = (0.2, 0, 0): the path leaves the usable workspace at grid point "),
+        "{text}"
+    );
+    let e = Error::from(err);
+    assert_eq!(e.to_string(), text);
+    assert_eq!((e.code(), e.place().and_then(|p| p.sample)), (ErrorCode::OutOfReach, Some(2)));
+    assert!(e.grid_point().is_some_and(|p| p.index > 0));
+}
+
+/// inf is no limit for that actuator; with no finite effort or acceleration limit the plan
+/// is refused, since it would take no time.
+#[test]
+fn inf_is_no_limit() {
+    let f = fixture();
+    let mech = Mechanism::new(Params::paper());
+    let limited = planner(mech, &f).plan(&f.path()).unwrap();
+    let free_slider = Limits::efforts([f64::INFINITY, 15.0, 15.0]).unwrap();
+    let mut p = Planner::new(mech, Model::Distributed, free_slider, MarginLimits::default());
+    let time = p.plan(&f.path()).unwrap();
+    // along x1 the slider's 60 N binds: without it the arms' 15 N m do
+    assert!(time.is_finite() && time > 0.0 && time < 0.9 * limited, "{time} {limited}");
+    assert!(p.profile().active.iter().all(|a| *a != 0));
+    let worst = worst_effort(&mech, &f, &p, Model::Distributed);
+    assert!(worst.is_finite());
+    let none = Limits::efforts([f64::INFINITY; 3]).unwrap_err();
+    assert!(matches!(none, Error::InvalidParameter { name: "tau_max", .. }), "{none}");
+    assert!(none.to_string().contains("takes no time"), "{none}");
+    // acceleration limits alone bound the motion
+    let accelerations = Limits::new([f64::INFINITY; 3], [f64::INFINITY; 3], [40.0, 300.0, 300.0]).unwrap();
+    let time = Planner::new(mech, Model::Distributed, accelerations, MarginLimits::default()).plan(&f.path()).unwrap();
+    assert!(time.is_finite() && time > 0.0, "{time}");
 }
 
 #[test]
 fn bad_input_names_the_grid_point() {
     let f = fixture();
     let mech = Mechanism::new(Params::paper());
-    let zero = Vector3::zeros();
     // limits that cannot hold the robot still (gravity needs about 1.5 N m on q2 and q3)
     let mut weak =
         Planner::new(mech, Model::Distributed, Limits::efforts([60.0, 1.0, 1.0]).unwrap(), MarginLimits::default());
-    match weak.plan(&f.path(), &zero) {
-        Err(PlanError::CannotHold { index: 0, joint: 1, effort, limit: 1.0, .. }) => assert!(effort > 1.0),
+    match weak.plan(&f.path()) {
+        Err(e @ Error::CannotHold { at: GridPoint { index: 0, .. }, joint: 1, effort, limit: 1.0 }) => {
+            assert!(effort > 1.0);
+            assert_eq!((e.code(), e.grid_point().map(|p| p.index)), (ErrorCode::InvalidParameter, Some(0)));
+        }
         other => panic!("{other:?}"),
     }
     assert!(matches!(Limits::efforts([60.0, 0.0, 15.0]), Err(Error::InvalidParameter { name: "tau_max[1]", .. })));
     // the path moved out of the workspace: the first grid point beyond reach, with its s and x
-    let err = planner(mech, &f).plan(&f.path(), &Vector3::new(0.16, 0.0, 0.0)).unwrap_err();
+    let err = planner(mech, &f).plan_translated(&f.path(), &Vector3::new(0.16, 0.0, 0.0)).unwrap_err();
     match err {
-        PlanError::Path { index, s, x, error: Error::OutOfWorkspace { .. } } => {
+        Error::Located(Located {
+            at: Place { point: Some(GridPoint { index, s, x }), sample: None, input: None },
+            cause: Cause::OutOfWorkspace { .. },
+        }) => {
             assert!(index > 0 && s == f.s[index] && x[0] == f.x[3 * index] + 0.16 && x[0] > 0.25, "{err}");
             assert!(err.to_string().contains(&format!("grid point {index}")), "{err}");
         }
@@ -140,21 +200,17 @@ fn bad_input_names_the_grid_point() {
     // too close to a singularity for the margins asked for
     let strict = MarginLimits::new(0.9, 0.05, 0.3).unwrap();
     let mut p = Planner::new(mech, Model::Distributed, Limits::efforts(f.tau_max).unwrap(), strict);
-    assert!(matches!(p.plan(&f.path(), &zero), Err(PlanError::Path { index: 0, error: Error::Singular { .. }, .. })));
+    let err = p.plan(&f.path()).unwrap_err();
+    assert!(matches!(err.cause(), Cause::Singular { .. }) && err.grid_point().unwrap().index == 0, "{err}");
     // a NaN in the path, and a grid that goes backwards
     let mut g = fixture();
     g.xpp[3 * 17 + 2] = f64::NAN;
-    assert!(matches!(
-        planner(mech, &g).plan(&g.path(), &zero),
-        Err(PlanError::Path { index: 17, error: Error::NonFinite { argument: "xpp", .. }, .. })
-    ));
+    let err = planner(mech, &g).plan(&g.path()).unwrap_err();
+    assert!(matches!(err.cause(), Cause::NonFinite { argument: "xpp", .. }) && err.grid_point().unwrap().index == 17);
     let mut g = fixture();
     g.s[5] = g.s[4];
-    assert!(matches!(
-        planner(mech, &g).plan(&g.path(), &zero),
-        Err(PlanError::Invalid(Error::InvalidParameter { name: "s", .. }))
-    ));
+    assert!(matches!(planner(mech, &g).plan(&g.path()), Err(Error::InvalidParameter { name: "s", .. })));
     let mut g = fixture();
-    g.pieces = vec![g.s.len() - 1, 1];
-    assert!(matches!(planner(mech, &g).plan(&g.path(), &zero), Err(PlanError::Invalid(_))));
+    g.pieces = vec![500, 499, 1];
+    assert!(matches!(planner(mech, &g).plan(&g.path()), Err(Error::InvalidParameter { name: "pieces", .. })));
 }

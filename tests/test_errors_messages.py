@@ -1,4 +1,4 @@
-"""Errors that say what went wrong: batch messages name the sample and its input, the
+"""Errors that say what went wrong: messages name the input (and in a batch the sample), the
 tangent pose is a singularity, the controller refuses a reference it cannot track and
 negative gains, and complex input is a TypeError, never a ComplexWarning and a result."""
 
@@ -33,6 +33,23 @@ def test_batch_messages_name_the_sample_and_its_input() -> None:
     with pytest.raises(asymbot.SingularityError, match=r"^sample 0: q = \(0, 1e-9, 1e-9\): singular configuration: "
                        r"\|det Jx / a2\^2\| = \S+ < tol = 1e-6$"):
         m.inverse_dynamics(TANGENT[None], Z[None], Z[None])
+
+
+def test_scalar_messages_name_their_input_as_batches_do() -> None:
+    m = asymbot.Mechanism()
+    with pytest.raises(asymbot.WorkspaceError) as e:
+        m.forward_kinematics([0.2345, 0.7, 0.7])
+    assert str(e.value) == ("q = (0.2345, 0.7, 0.7): outside the workspace: eq. 1 has no real solution for the two "
+                            "RSS limbs (short by 0.0289833 m²)")
+    assert e.value.index is None
+    with pytest.raises(asymbot.WorkspaceError, match=r"^x = \(0, 0, 0\.6\): outside the workspace"):
+        m.inverse_kinematics([0.0, 0.0, 0.6])
+    with pytest.raises(asymbot.SingularityError, match=r"^q = \(0, 1e-9, 1e-9\): singular configuration: "):
+        m.inverse_dynamics(TANGENT, Z, Z)
+    # a non-finite input names itself, as in a batch
+    with pytest.raises(asymbot.AsymbotError, match=r"^qd\[2\] = inf is not finite$") as e:
+        m.bias_forces(HOME, [0, 0, np.inf])
+    assert e.value.index is None
 
 
 def test_the_tangent_pose_is_a_singularity_not_outside_the_workspace() -> None:

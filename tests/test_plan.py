@@ -274,28 +274,36 @@ def test_durations_plan_translated_copies_in_one_call(x1_plan: plan.Plan) -> Non
     assert m.best()[1] == 0.0
 
 
-def test_the_fixture_of_the_rust_tests_is_up_to_date() -> None:
-    import pathlib
-    import sys
-
-    data = pathlib.Path(__file__).parent / "data"
-    sys.path.insert(0, str(data))
-    try:
-        import make_adept_cycle
-    finally:
-        sys.path.remove(str(data))
-    assert (data / "adept_cycle.json").read_text(encoding="utf-8") == make_adept_cycle.text()
-
-
 # --------------------------------------------------------------------------------------------
 # bad input: a clear error naming where, never a plan that violates a limit
 
 
-@pytest.mark.parametrize("tau", [(60.0, 0.0, 15.0), (60.0, -15.0, 15.0), (math.nan, 15.0, 15.0),
-                                 (math.inf, 15.0, 15.0), (60.0, 15.0)])
+@pytest.mark.parametrize("tau", [(60.0, 0.0, 15.0), (60.0, -15.0, 15.0), (math.nan, 15.0, 15.0), (60.0, 15.0)])
 def test_limits_must_be_positive(tau) -> None:
     with pytest.raises(ParameterError, match="tau_max"):
         plan.time_optimal(MECH, X1_CYCLE, tau)
+
+
+def test_inf_is_no_limit_for_that_actuator(x1_plan: plan.Plan) -> None:
+    """Along x1 the slider's 60 N binds; without it the arms' limits do, and the cycle is
+    faster. With no finite effort limit the plan would take no time: refused in one line,
+    unless acceleration limits bound the motion."""
+    free = plan.time_optimal(MECH, X1_CYCLE, (math.inf, 15.0, 15.0))
+    assert 0.0 < free.duration < x1_plan.duration
+    tau, _, _ = ratios(free, free.sample(2e-5))
+    assert 1.0 - 1e-3 < tau <= 1.0 + 1e-3
+    assert "tau1" not in free.active_names
+    assert plan.stop_at_corners(MECH, X1_CYCLE, (math.inf, 15.0, 15.0)).duration > free.duration
+    for call in (plan.time_optimal, plan.stop_at_corners):
+        with pytest.raises(ParameterError, match="^tau_max is inf for every actuator.*no time") as info:
+            call(MECH, X1_CYCLE, math.inf)
+        assert "\n" not in str(info.value)
+    # and from Rust, for a caller of the binding
+    g = X1_CYCLE.grid(1000)
+    with pytest.raises(ParameterError, match="takes no time"):
+        MECH.time_optimal(g.s, g.x, g.xp, g.xpp, list(g.pieces), math.inf)
+    kinematic = plan.time_optimal(MECH, X1_CYCLE, math.inf, qdd_max=(40.0, 300.0, 300.0))
+    assert 0.0 < kinematic.duration and np.all(kinematic.usage <= 1.0 + 1e-9)
 
 
 def test_rate_limits_must_be_positive() -> None:
@@ -396,6 +404,17 @@ def test_cli_map_plans_the_cycle_over_a_slice(tmp_path, capsys) -> None:
     rows = np.loadtxt(tmp_path / "map.csv", delimiter=",", skiprows=1)
     assert rows.shape == (25, 4) and np.sum(np.isfinite(rows[:, 2])) == out["feasible"]
     assert (tmp_path / "map.png").stat().st_size > 10_000
+
+
+def test_cli_takes_inf_for_no_limit(capsys) -> None:
+    from asymbot.cli import main
+
+    assert main(["plan", "--tau-max", "inf,15,15", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert 0.0 < out["cycle_time"] < 0.4231 and out["max_tau_ratio"][0] == 0.0
+    assert main(["plan", "--tau-max", "inf"]) == 2
+    err = capsys.readouterr().err
+    assert "no time" in err and len(err.strip().splitlines()) == 1, err
 
 
 @pytest.mark.parametrize(

@@ -77,6 +77,8 @@ def _mechanism(mech: _Core | None) -> _Core:
 
 
 def _limit(name: str, v, none_ok: bool) -> np.ndarray:
+    """A limit per actuator: one number for all three or three, each > 0 (inf: no limit for
+    that actuator; None: none at all, where ``none_ok``)."""
     if v is None:
         if none_ok:
             return np.full(3, np.inf)
@@ -85,12 +87,22 @@ def _limit(name: str, v, none_ok: bool) -> np.ndarray:
     if a.shape not in ((), (3,)):
         raise ParameterError(f"{name} must be a number or 3 numbers, got shape {a.shape}")
     a = np.broadcast_to(a, (3,)).copy()
-    bad = np.flatnonzero(~(a > 0.0) | (~np.isfinite(a) if not none_ok else False))
+    bad = np.flatnonzero(~(a > 0.0))
     if bad.size:
         k = int(bad[0])
-        need = "finite and > 0" if not none_ok else "> 0 (None or inf for no limit)"
-        raise ParameterError(f"{name}[{k}] = {a[k]:g} must be {need}")
+        raise ParameterError(f"{name}[{k}] = {a[k]:g} must be > 0 (inf for no limit)")
     return a
+
+
+def _limits(tau_max, qd_max, qdd_max) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The effort, rate and acceleration limits (:func:`_limit`); some effort or acceleration
+    limit must be finite, since with none the motion would take no time."""
+    tau = _limit("tau_max", tau_max, False)
+    qd, qdd = _limit("qd_max", qd_max, True), _limit("qdd_max", qdd_max, True)
+    if not (np.any(np.isfinite(tau)) or np.any(np.isfinite(qdd))):
+        raise ParameterError("tau_max is inf for every actuator (and qdd_max too): with no limit on the "
+                             "accelerations the motion would take no time; give a finite effort limit")
+    return tau, qd, qdd
 
 
 def _margins(tol: Tolerances | None) -> tuple[float, float, float]:
@@ -260,7 +272,8 @@ def time_optimal(
     tolerances: Tolerances | None = None,
 ) -> Plan:
     """The fastest motion along ``path`` within |τ_i| ≤ tau_max[i] (N, N·m, N·m), and
-    |q̇_i| ≤ qd_max[i], |q̈_i| ≤ qdd_max[i] when given (a scalar applies to all three), on the
+    |q̇_i| ≤ qd_max[i], |q̈_i| ≤ qdd_max[i] when given (a scalar applies to all three; inf is
+    no limit for that actuator, but some effort or acceleration limit must be finite), on the
     mass ``model`` of ``mech`` (an :class:`asymbot.Mechanism`, Table 1 if ``None``), on
     ``grid`` points. The path must stay ``tolerances`` away from the singularities.
 
@@ -274,8 +287,7 @@ def time_optimal(
     """
     mech = _mechanism(mech)
     model = check_model(model)
-    tau = _limit("tau_max", tau_max, False)
-    qd, qdd = _limit("qd_max", qd_max, True), _limit("qdd_max", qdd_max, True)
+    tau, qd, qdd = _limits(tau_max, qd_max, qdd_max)
     g = path.grid(grid)
     path.check_grid(g)
     margins = _margins(tolerances)
@@ -376,8 +388,7 @@ def durations(
     mech = _mechanism(mech)
     g = path.grid(grid)
     path.check_grid(g)
-    tau = _limit("tau_max", tau_max, False)
-    qd, qdd = _limit("qd_max", qd_max, True), _limit("qdd_max", qdd_max, True)
+    tau, qd, qdd = _limits(tau_max, qd_max, qdd_max)
     off = np.ascontiguousarray(np.asarray(offsets, dtype=float).reshape(-1, 3))
     times, ok, code = mech.time_optimal_durations(g.s, g.x, g.xp, g.xpp, list(g.pieces), off, tau, qd_max=qd,
                                                   qdd_max=qdd, model=model, margins=_margins(tolerances),
@@ -450,8 +461,7 @@ def stop_at_corners(
     segment a rest-to-rest quintic x(t) = A + (B − A)·p(t/T), with the shortest T (bisection
     to 1e-9 relative) for which every limit holds at ``samples`` points of the segment."""
     mech = _mechanism(mech)
-    tau = _limit("tau_max", tau_max, False)
-    qd, qdd = _limit("qd_max", qd_max, True), _limit("qdd_max", qdd_max, True)
+    tau, qd, qdd = _limits(tau_max, qd_max, qdd_max)
     sigma = np.linspace(0.0, 1.0, samples)
     p, dp, ddp = quintic(sigma)
     times = []

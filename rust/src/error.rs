@@ -1,6 +1,14 @@
 //! The one error type of the crate. Each variant carries the numbers that explain it, and
 //! maps to a stable [`ErrorCode`] that the masked batch mode writes per sample.
+//!
+//! [`Error`] is either a cause (what is wrong: a variant such as [`Error::OutOfWorkspace`])
+//! or a cause with the place where it happened ([`Error::Located`]: the sample of a batch,
+//! its input, the grid point of a path). The causes alone form [`Cause`], the same enum
+//! whose `Located` variant cannot be built, so that the place nests one level deep without a
+//! `Box`: the type stays `Copy` and `no_std`. A [`BatchError`] (the sample of a batched call
+//! and its error) converts into an `Error` with the same message.
 
+use core::convert::Infallible;
 use core::fmt;
 
 /// Which limb or sub-chain a workspace error is about.
@@ -44,9 +52,12 @@ impl Singularity {
 }
 
 /// Everything that can go wrong. Never a panic, never a silent NaN.
+///
+/// Used as [`Error`] (a cause, or a cause at a [`Place`]) and [`Cause`] (a cause only): `L`
+/// is what the `Located` variant holds, [`Located`] or `Infallible`.
 #[non_exhaustive]
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Error {
+pub enum ErrorOf<L> {
     /// A parameter is non-finite or out of its range.
     InvalidParameter {
         /// field name, as in the paper
@@ -107,6 +118,140 @@ pub enum Error {
         /// the threshold in force
         tol: f64,
     },
+    /// A path needs at least two waypoints.
+    TooFewWaypoints {
+        /// the waypoints given
+        count: usize,
+    },
+    /// Waypoints `index` and `index + 1` of a path coincide (closer than 1e-12 m).
+    CoincidentWaypoints {
+        /// the first of the two
+        index: usize,
+        /// where (m)
+        point: [f64; 3],
+    },
+    /// A stroke turns at waypoint `index` by more than a corner blend takes: it must stop
+    /// there (a new stroke).
+    SharpTurn {
+        /// the waypoint
+        index: usize,
+        /// where (m)
+        point: [f64; 3],
+        /// the turn (rad)
+        turn: f64,
+        /// the largest turn a blend takes (rad)
+        max: f64,
+    },
+    /// The corner blends at both ends of segment `segment` (waypoints `segment` to
+    /// `segment + 1`) need more of it than its length.
+    BlendTooLong {
+        /// the segment
+        segment: usize,
+        /// the corner radius (m)
+        radius: f64,
+        /// the setbacks of the blends at its two ends, added (m)
+        need: f64,
+        /// its length (m)
+        length: f64,
+    },
+    /// Stroke `stroke` of a path does not start where the one before it ends.
+    StrokeGap {
+        /// the stroke
+        stroke: usize,
+        /// the largest coordinate difference (m)
+        distance: f64,
+    },
+    /// A path's grid needs at least an interval per segment and blend.
+    GridTooSmall {
+        /// the grid points asked for
+        points: usize,
+        /// the fewest grid points this path takes
+        least: usize,
+    },
+    /// A path's grid gives a corner blend fewer than `min` intervals: the efforts between
+    /// grid points would stray from the limits.
+    GridTooCoarse {
+        /// the stroke's corner radius (m)
+        radius: f64,
+        /// where the blend starts on the path (m of s)
+        s0: f64,
+        /// where it ends (m of s)
+        s1: f64,
+        /// the grid intervals it gets (the blend's length over the longest interval on it)
+        intervals: f64,
+        /// the fewest a blend takes
+        min: usize,
+        /// the smallest grid (points) of the same share that would do
+        need: usize,
+    },
+    /// The effort limit of actuator `joint` (0, 1, 2) cannot hold the robot still at a grid
+    /// point of a path: gravity (and Coulomb friction, for a motion along the path) need
+    /// |τ_joint| = `effort` > `limit`.
+    CannotHold {
+        /// the grid point
+        at: GridPoint,
+        /// actuator 0, 1 or 2
+        joint: usize,
+        /// the effort needed at rest (N or N·m)
+        effort: f64,
+        /// its limit
+        limit: f64,
+    },
+    /// No motion is possible from a grid point of a path within the limits (the speed the
+    /// limits allow there, and beyond, is zero).
+    CannotMove {
+        /// the grid point
+        at: GridPoint,
+    },
+    /// A cause and where it happened ([`Located`]; only in an [`Error`], not in a [`Cause`]).
+    Located(L),
+}
+
+/// An error: a cause, or a cause at a [`Place`] ([`ErrorOf::Located`]).
+pub type Error = ErrorOf<Located>;
+
+/// What is wrong, without where: every variant of [`Error`] but `Located`, which cannot be
+/// built here (it holds an `Infallible`).
+pub type Cause = ErrorOf<Infallible>;
+
+/// A cause and the place where it happened.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Located {
+    /// where
+    pub at: Place,
+    /// what
+    pub cause: Cause,
+}
+
+/// Where an error happened: any of the sample of a batch, its first input, a grid point of a
+/// path (a path in a batch of translated paths has all three: the path, its offset, the grid
+/// point).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Place {
+    /// the sample of a batched call (or the path of a batch of paths)
+    pub sample: Option<usize>,
+    /// its first input (q, or x for the inverse kinematics, or a path's offset)
+    pub input: Option<Input>,
+    /// the grid point of a path
+    pub point: Option<GridPoint>,
+}
+
+/// A grid point of a path: its index, s and x.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GridPoint {
+    /// its index on the grid
+    pub index: usize,
+    /// its path parameter (m)
+    pub s: f64,
+    /// its position (m)
+    pub x: [f64; 3],
+}
+
+impl fmt::Display for GridPoint {
+    /// "grid point i (s = … m, x = (…) m)".
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "grid point {} (s = {} m, x = {} m)", self.index, Num(self.s), Coordinates(self.x))
+    }
 }
 
 /// The code of each kind of error in the masked batch mode (`0` is success). Stable: the
@@ -176,22 +321,115 @@ impl ErrorCode {
     }
 }
 
-impl Error {
+impl<L> ErrorOf<L> {
+    /// This error with its `Located` content turned into an error by `located` (every other
+    /// variant as it is): the one place that lists the variants for the conversions between
+    /// [`Error`] and [`Cause`].
+    fn map_located<M>(self, located: impl FnOnce(L) -> ErrorOf<M>) -> ErrorOf<M> {
+        use ErrorOf as E;
+        match self {
+            E::InvalidParameter { name, value, requirement } => E::InvalidParameter { name, value, requirement },
+            E::CannotAssemble { gap, a2 } => E::CannotAssemble { gap, a2 },
+            E::NonFinite { argument, component, value } => E::NonFinite { argument, component, value },
+            E::NonFiniteResult { quantity } => E::NonFiniteResult { quantity },
+            E::OutOfWorkspace { limb, excess } => E::OutOfWorkspace { limb, excess },
+            E::MassMatrixNotPositiveDefinite { det } => E::MassMatrixNotPositiveDefinite { det },
+            E::OtherAssemblyMode { distance } => E::OtherAssemblyMode { distance },
+            E::Singular { kind, value, tol } => E::Singular { kind, value, tol },
+            E::TooFewWaypoints { count } => E::TooFewWaypoints { count },
+            E::CoincidentWaypoints { index, point } => E::CoincidentWaypoints { index, point },
+            E::SharpTurn { index, point, turn, max } => E::SharpTurn { index, point, turn, max },
+            E::BlendTooLong { segment, radius, need, length } => E::BlendTooLong { segment, radius, need, length },
+            E::StrokeGap { stroke, distance } => E::StrokeGap { stroke, distance },
+            E::GridTooSmall { points, least } => E::GridTooSmall { points, least },
+            E::GridTooCoarse { radius, s0, s1, intervals, min, need } => {
+                E::GridTooCoarse { radius, s0, s1, intervals, min, need }
+            }
+            E::CannotHold { at, joint, effort, limit } => E::CannotHold { at, joint, effort, limit },
+            E::CannotMove { at } => E::CannotMove { at },
+            E::Located(l) => located(l),
+        }
+    }
+}
+
+impl Cause {
     /// The code of this error in the masked batch mode.
     pub fn code(&self) -> ErrorCode {
+        use ErrorOf as E;
         match self {
-            Error::InvalidParameter { .. } | Error::CannotAssemble { .. } => ErrorCode::InvalidParameter,
-            Error::NonFinite { .. } => ErrorCode::NonFiniteInput,
-            Error::NonFiniteResult { .. } => ErrorCode::NonFiniteResult,
-            Error::OutOfWorkspace { limb: Limb::Central, .. } => ErrorCode::ParallelogramOutOfReach,
-            Error::OutOfWorkspace { .. } => ErrorCode::OutOfReach,
-            Error::MassMatrixNotPositiveDefinite { .. } => ErrorCode::MassMatrixNotPositiveDefinite,
-            Error::OtherAssemblyMode { .. } => ErrorCode::OtherAssemblyMode,
-            Error::Singular { kind: Singularity::DetJx, .. } => ErrorCode::SingularJx,
-            Error::Singular { kind: Singularity::Parallelogram, .. } => ErrorCode::SingularParallelogram,
-            Error::Singular { kind: Singularity::CoincidentCircles, .. } => ErrorCode::CoincidentCircles,
-            Error::Singular { kind: Singularity::Arm(_), .. } => ErrorCode::SingularJq,
+            E::InvalidParameter { .. } | E::CannotAssemble { .. } => ErrorCode::InvalidParameter,
+            E::NonFinite { .. } => ErrorCode::NonFiniteInput,
+            E::NonFiniteResult { .. } => ErrorCode::NonFiniteResult,
+            E::OutOfWorkspace { limb: Limb::Central, .. } => ErrorCode::ParallelogramOutOfReach,
+            E::OutOfWorkspace { .. } => ErrorCode::OutOfReach,
+            E::MassMatrixNotPositiveDefinite { .. } => ErrorCode::MassMatrixNotPositiveDefinite,
+            E::OtherAssemblyMode { .. } => ErrorCode::OtherAssemblyMode,
+            E::Singular { kind: Singularity::DetJx, .. } => ErrorCode::SingularJx,
+            E::Singular { kind: Singularity::Parallelogram, .. } => ErrorCode::SingularParallelogram,
+            E::Singular { kind: Singularity::CoincidentCircles, .. } => ErrorCode::CoincidentCircles,
+            E::Singular { kind: Singularity::Arm(_), .. } => ErrorCode::SingularJq,
+            // a path that cannot be built or planned: its input (or the limits) at fault
+            E::TooFewWaypoints { .. }
+            | E::CoincidentWaypoints { .. }
+            | E::SharpTurn { .. }
+            | E::BlendTooLong { .. }
+            | E::StrokeGap { .. }
+            | E::GridTooSmall { .. }
+            | E::GridTooCoarse { .. }
+            | E::CannotHold { .. }
+            | E::CannotMove { .. } => ErrorCode::InvalidParameter,
+            E::Located(never) => match *never {},
         }
+    }
+}
+
+impl Error {
+    /// The code of this error in the masked batch mode (that of its cause).
+    pub fn code(&self) -> ErrorCode {
+        self.cause().code()
+    }
+
+    /// What is wrong, without where.
+    pub fn cause(&self) -> Cause {
+        self.map_located(|l| l.cause)
+    }
+
+    /// Where it happened, if the error says.
+    pub fn place(&self) -> Option<Place> {
+        match self {
+            Error::Located(l) => Some(l.at),
+            _ => None,
+        }
+    }
+
+    /// The grid point of a path at fault, if any: that of the place, or of a planner's
+    /// [`CannotHold`](ErrorOf::CannotHold) or [`CannotMove`](ErrorOf::CannotMove).
+    pub fn grid_point(&self) -> Option<GridPoint> {
+        match self.cause() {
+            Cause::CannotHold { at, .. } | Cause::CannotMove { at } => Some(at),
+            _ => self.place().and_then(|p| p.point),
+        }
+    }
+
+    /// This error at `place`: the fields of `place` fill those the error does not give yet
+    /// (an error already located keeps its own).
+    pub fn at(self, place: Place) -> Error {
+        let (own, cause) = match self {
+            Error::Located(l) => (l.at, l.cause),
+            leaf => (Place::default(), leaf.cause()),
+        };
+        let at = Place {
+            sample: own.sample.or(place.sample),
+            input: own.input.or(place.input),
+            point: own.point.or(place.point),
+        };
+        Error::Located(Located { at, cause })
+    }
+}
+
+impl From<Cause> for Error {
+    fn from(cause: Cause) -> Error {
+        cause.map_located(|never| match never {})
     }
 }
 
@@ -251,8 +489,12 @@ impl fmt::Write for Buf {
     }
 }
 
-impl fmt::Display for Error {
+/// Actuators' effort units, for the messages.
+const UNITS: [&str; 3] = ["N", "N m", "N m"];
+
+impl fmt::Display for Cause {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        use ErrorOf as Error;
         match *self {
             Error::InvalidParameter { name, value, requirement } => {
                 write!(f, "parameter {name} = {} must be {requirement}", Num(value))
@@ -297,11 +539,92 @@ impl fmt::Display for Error {
             Error::Singular { kind, value, tol } => {
                 write!(f, "singular configuration: |{}| = {} < tol = {}", kind.measure(), Num(value.abs()), Num(tol))
             }
+            Error::TooFewWaypoints { count } => write!(f, "a path needs at least 2 waypoints, got {count}"),
+            Error::CoincidentWaypoints { index, point } => {
+                write!(f, "waypoints {index} and {} coincide at {} m", index + 1, Coordinates(point))
+            }
+            Error::SharpTurn { index, point, turn, max } => write!(
+                f,
+                "the path turns by {:.1} degrees at waypoint {index} {} m: more than {} degrees needs a stop there (split it into strokes)",
+                turn.to_degrees(),
+                Coordinates(point),
+                Num(max.to_degrees()),
+            ),
+            Error::BlendTooLong { segment, radius, need, length } => write!(
+                f,
+                "corner blends of radius {} m need {} m of segment {segment} (waypoints {segment} to {}), which is {} m long: use a smaller radius",
+                Num(radius),
+                Num(need),
+                segment + 1,
+                Num(length),
+            ),
+            Error::StrokeGap { stroke, distance } => {
+                write!(f, "stroke {stroke} starts {} m away from where stroke {} ends", Num(distance), stroke - 1)
+            }
+            Error::GridTooSmall { points, least } => {
+                write!(f, "grid must be an integer >= {least} (an interval per segment and blend), got {points}")
+            }
+            Error::GridTooCoarse { radius, s0, s1, intervals, min, need } => write!(
+                f,
+                "the grid is too coarse for the corner radius {} m: the blend at s = {}..{} m gets {intervals:.1} grid intervals, fewer than {min}: use a grid of {need} points or more, or a larger radius",
+                Num(radius),
+                Num(s0),
+                Num(s1),
+            ),
+            Error::CannotHold { at, joint, effort, limit } => write!(
+                f,
+                "tau_max[{joint}] = {} {u} cannot hold the robot still at {at}: gravity (and Coulomb friction) need |tau{}| = {} {u}",
+                Num(limit),
+                joint + 1,
+                Num(effort),
+                u = UNITS[joint],
+            ),
+            Error::CannotMove { at } => write!(f, "the limits allow no motion at {at}: raise them"),
+            Error::Located(never) => match never {},
+        }
+    }
+}
+
+impl fmt::Display for Located {
+    /// `sample i: q = (…): ` where the error has a sample and its input (a non-finite input
+    /// names itself in the cause instead), `the path leaves the usable workspace at grid point
+    /// i (…): ` where it has a grid point, then the cause.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let Place { sample, input, point } = self.at;
+        if let Some(i) = sample {
+            write!(f, "sample {i}: ")?;
+        }
+        if let Some(input) = input.filter(|_| !matches!(self.cause, Cause::NonFinite { .. })) {
+            write!(f, "{input}: ")?;
+        }
+        if let Some(p) = point {
+            write!(f, "the path leaves the usable workspace at {p}: ")?;
+        }
+        write!(f, "{}", self.cause)
+    }
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::Located(l) => write!(f, "{l}"),
+            leaf => write!(f, "{}", leaf.cause()),
         }
     }
 }
 
 impl core::error::Error for Error {}
+impl core::error::Error for Cause {}
+
+/// "(x1, x2, x3)", each a [`Num`].
+struct Coordinates([f64; 3]);
+
+impl fmt::Display for Coordinates {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let [a, b, c] = self.0.map(Num);
+        write!(f, "({a}, {b}, {c})")
+    }
+}
 
 /// `Err(NonFinite)` naming the first NaN or ±inf component of `v`.
 pub(crate) fn finite(argument: &'static str, v: &nalgebra::Vector3<f64>) -> Result<(), Error> {
@@ -329,8 +652,7 @@ impl Input {
 
 impl fmt::Display for Input {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let [a, b, c] = self.value.map(Num);
-        write!(f, "{} = ({a}, {b}, {c})", self.name)
+        write!(f, "{} = {}", self.name, Coordinates(self.value))
     }
 }
 
@@ -350,16 +672,18 @@ pub struct BatchError {
 impl fmt::Display for BatchError {
     /// `sample i: q = (q1, q2, q3): why`; a non-finite input names itself instead.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self.input {
-            Some(input) if !matches!(self.error, Error::NonFinite { .. }) => {
-                write!(f, "sample {}: {input}: {}", self.index, self.error)
-            }
-            _ => write!(f, "sample {}: {}", self.index, self.error),
-        }
+        write!(f, "{}", Error::from(*self))
     }
 }
 
 impl core::error::Error for BatchError {}
+
+impl From<BatchError> for Error {
+    /// The sample's error located at the sample (and its input): the same message.
+    fn from(e: BatchError) -> Error {
+        e.error.at(Place { sample: Some(e.index), input: e.input, point: None })
+    }
+}
 
 #[cfg(test)]
 mod tests {
@@ -393,6 +717,54 @@ mod tests {
         );
         let error = Error::NonFinite { argument: "qd", component: 1, value: f64::NAN };
         assert_eq!(std::format!("{}", BatchError { index: 2, input, error }), "sample 2: qd[1] = NaN is not finite");
+    }
+
+    #[test]
+    fn a_batch_error_converts_into_an_error_with_its_message() {
+        let error = Error::OutOfWorkspace { limb: Limb::Left, excess: 2.5e-3 };
+        let input = Some(Input { name: "q", value: [0.29, 0.0, -1.0 / 3.0] });
+        let e = BatchError { index: 4, input, error };
+        let converted = Error::from(e);
+        assert_eq!(converted.to_string(), e.to_string());
+        assert_eq!(converted.code(), ErrorCode::OutOfReach);
+        assert_eq!(converted.cause(), Cause::OutOfWorkspace { limb: Limb::Left, excess: 2.5e-3 });
+        assert_eq!(converted.place(), Some(Place { sample: Some(4), input, point: None }));
+        // the cause lifts back into the error it was
+        assert_eq!(Error::from(converted.cause()), error);
+        assert_eq!((error.place(), error.cause().code()), (None, ErrorCode::OutOfReach));
+        // `?` converts
+        let f = || -> Result<(), Error> { Err(e)? };
+        assert_eq!(f(), Err(converted));
+    }
+
+    #[test]
+    fn a_located_error_names_its_place() {
+        let error = Error::Singular { kind: Singularity::DetJx, value: 0.6, tol: 0.7 };
+        let point = GridPoint { index: 17, s: 0.25, x: [0.1, 0.0, 0.3] };
+        let at_point = error.at(Place { point: Some(point), ..Place::default() });
+        assert_eq!(
+            std::format!("{at_point}"),
+            "the path leaves the usable workspace at grid point 17 (s = 0.25 m, x = (0.1, 0, 0.3) m): singular configuration: |det Jx / a2^2| = 0.6 < tol = 0.7"
+        );
+        // a path of a batch of paths: the batch adds the path and its offset, the point stays
+        let offset = Some(Input { name: "offset", value: [0.2, 0.0, 0.0] });
+        let in_batch = Error::from(BatchError { index: 2, input: offset, error: at_point });
+        assert!(std::format!("{in_batch}")
+            .starts_with("sample 2: offset = (0.2, 0, 0): the path leaves the usable workspace at grid point 17 "));
+        assert_eq!((in_batch.grid_point(), in_batch.code()), (Some(point), ErrorCode::SingularJx));
+        // a single sample (no index) names its input, and a non-finite input names itself
+        let q = Place { input: Some(Input { name: "q", value: [0.2345, 0.7, 0.7] }), ..Place::default() };
+        let out = Error::OutOfWorkspace { limb: Limb::Both, excess: 0.0289833 }.at(q);
+        assert_eq!(
+            std::format!("{out}"),
+            "q = (0.2345, 0.7, 0.7): outside the workspace: eq. 1 has no real solution for the two RSS limbs (short by 0.0289833 m²)"
+        );
+        let nan = Error::NonFinite { argument: "q", component: 1, value: f64::NAN }.at(q);
+        assert_eq!(std::format!("{nan}"), "q[1] = NaN is not finite");
+        // the planner's own errors carry their grid point
+        let hold = Error::CannotHold { at: point, joint: 1, effort: 1.51, limit: 1.0 };
+        assert_eq!((hold.grid_point(), hold.code()), (Some(point), ErrorCode::InvalidParameter));
+        assert!(std::format!("{hold}").starts_with("tau_max[1] = 1 N m cannot hold the robot still at grid point 17 "));
     }
 
     #[test]

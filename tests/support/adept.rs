@@ -1,10 +1,12 @@
-//! The Adept cycle of `tests/data/adept_cycle.json` (written by
-//! `tests/data/make_adept_cycle.py`), shared by `tests/plan.rs` and `benches/plan.rs`.
+//! The Adept cycle of README.md on the planner's 1000-point grid, built by
+//! `asymbot::plan::path`, shared by `tests/plan.rs` and `benches/plan.rs`.
 
+use asymbot::plan::path::{adept_cycle, Axis, BLEND_SHARE};
 use asymbot::plan::TaskPath;
-use serde_json::Value;
+use nalgebra::Vector3;
 
-/// The path on its grid, and the effort limits of README.md.
+/// The path on its grid (owned, so that a test can spoil it), and the effort limits of
+/// README.md.
 pub struct Fixture {
     pub tau_max: [f64; 3],
     pub pieces: Vec<usize>,
@@ -14,22 +16,22 @@ pub struct Fixture {
     pub xpp: Vec<f64>,
 }
 
-fn floats(v: &Value) -> Vec<f64> {
-    v.as_array().unwrap().iter().map(|c| c.as_f64().unwrap()).collect()
+/// The cycle from `at` along `axis` (25 mm up, 305 mm across, corners of 10 mm radius).
+pub fn cycle(at: [f64; 3], axis: Axis) -> Fixture {
+    let g = adept_cycle(Vector3::from(at), axis, 0.025, 0.305, 0.01).unwrap().grid(1000, BLEND_SHARE).unwrap();
+    Fixture {
+        tau_max: [60.0, 15.0, 15.0],
+        pieces: g.pieces().to_vec(),
+        s: g.s().to_vec(),
+        x: g.x().to_vec(),
+        xp: g.xp().to_vec(),
+        xpp: g.xpp().to_vec(),
+    }
 }
 
+/// The cycle from (−0.1525, 0, 0.32) m along x1.
 pub fn fixture() -> Fixture {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/adept_cycle.json")).unwrap();
-    let d: Value = serde_json::from_str(&text).unwrap();
-    let tau = floats(&d["tau_max"]);
-    Fixture {
-        tau_max: [tau[0], tau[1], tau[2]],
-        pieces: d["pieces"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap() as usize).collect(),
-        s: floats(&d["s"]),
-        x: floats(&d["x"]),
-        xp: floats(&d["xp"]),
-        xpp: floats(&d["xpp"]),
-    }
+    cycle([-0.1525, 0.0, 0.32], Axis::X1)
 }
 
 impl Fixture {

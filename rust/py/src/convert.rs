@@ -15,7 +15,7 @@ use pyo3::types::{PyComplex, PyTuple};
 
 use super::{AsymbotError, ParameterError, SingularityError, WorkspaceError};
 use asymbot::batch::OnError;
-use asymbot::error::{BatchError, Error};
+use asymbot::error::{BatchError, Cause, Error, Place};
 use asymbot::{Branch, Elbow, Model};
 
 /// Batches at least this long are computed with the GIL released.
@@ -125,25 +125,19 @@ pub(crate) fn is_complex(o: &Bound<'_, PyAny>) -> bool {
         || o.getattr("dtype").and_then(|d| d.getattr("kind")).is_ok_and(|k| k.eq("c").unwrap_or(false))
 }
 
-/// The exception of the module that matches `e`; in a batch (`batch`, the error with its
-/// sample), prefixed "sample i: q = (…): " and with the index as the `index` attribute.
-pub(crate) fn to_pyerr(py: Python<'_>, e: &Error, batch: Option<&BatchError>) -> PyErr {
-    let msg = match batch {
-        Some(b) => b.to_string(),
-        None => e.to_string(),
+/// The exception of the module that matches the cause of `e`, with its message; its `index`
+/// attribute is the sample of a batch (or path of a batch of paths), else the grid point of
+/// a path at fault, else None.
+pub(crate) fn to_pyerr(py: Python<'_>, e: &Error) -> PyErr {
+    let msg = e.to_string();
+    let err = match e.cause() {
+        Cause::OutOfWorkspace { .. } | Cause::OtherAssemblyMode { .. } => WorkspaceError::new_err(msg),
+        Cause::Singular { .. } | Cause::MassMatrixNotPositiveDefinite { .. } => SingularityError::new_err(msg),
+        Cause::NonFinite { .. } | Cause::NonFiniteResult { .. } => AsymbotError::new_err(msg),
+        // bad parameters, geometry, waypoints, grids and limits
+        _ => ParameterError::new_err(msg),
     };
-    exception(py, e, msg, batch.map(|b| b.index))
-}
-
-/// The exception of the module that matches `e`, with message `msg` and `index` (None
-/// outside a batch) as its `index` attribute.
-pub(crate) fn exception(py: Python<'_>, e: &Error, msg: String, index: Option<usize>) -> PyErr {
-    let err = match e {
-        Error::InvalidParameter { .. } | Error::CannotAssemble { .. } => ParameterError::new_err(msg),
-        Error::OutOfWorkspace { .. } | Error::OtherAssemblyMode { .. } => WorkspaceError::new_err(msg),
-        Error::Singular { .. } | Error::MassMatrixNotPositiveDefinite { .. } => SingularityError::new_err(msg),
-        _ => AsymbotError::new_err(msg),
-    };
+    let index = e.place().and_then(|p| p.sample).or(e.grid_point().map(|p| p.index));
     if let Some(i) = index {
         // a fresh exception instance always takes an attribute
         let _ = err.value(py).setattr("index", i);
@@ -153,7 +147,7 @@ pub(crate) fn exception(py: Python<'_>, e: &Error, msg: String, index: Option<us
 
 /// `to_pyerr` for a core error outside a batch.
 pub(crate) fn core_err(py: Python<'_>) -> impl Fn(Error) -> PyErr + '_ {
-    move |e| to_pyerr(py, &e, None)
+    move |e| to_pyerr(py, &e)
 }
 
 /// The repr of a Python object, for messages.
@@ -297,15 +291,21 @@ pub(crate) fn output<'py>(py: Python<'py>, batch: Option<usize>, tail: &[usize])
     PyArray::zeros(py, IxDyn(&dims(batch, tail)), false)
 }
 
-/// Runs `f` over the samples of `batch` (None: one (3,) sample, which reports no index) with
-/// the GIL released for long batches.
+/// Runs `f` over the samples of `batch` (None: one (3,) sample, whose error names its input
+/// but no index) with the GIL released for long batches.
 pub(crate) fn run<F, T>(py: Python<'_>, batch: Option<usize>, f: F) -> PyResult<T>
 where
     F: FnOnce() -> Result<T, BatchError> + Send,
     T: Send,
 {
     let res = if batch.unwrap_or(1) >= RELEASE_GIL_FROM { py.detach(f) } else { f() };
-    res.map_err(|e| to_pyerr(py, &e.error, batch.map(|_| &e)))
+    res.map_err(|e| {
+        let located = match batch {
+            Some(_) => Error::from(e),
+            None => e.error.at(Place { input: e.input, ..Place::default() }),
+        };
+        to_pyerr(py, &located)
+    })
 }
 
 /// The `out=` argument of a batched call of `K` outputs, as numpy's ufuncs take it: None

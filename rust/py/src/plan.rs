@@ -6,29 +6,11 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
-use super::convert::{exception, output, parse_errors, parse_model, rows, vec3, ArrayIn, Errors};
+use super::convert::{core_err, output, parse_errors, parse_model, rows, to_pyerr, vec3, ArrayIn, Errors};
 use super::mechanism::PyMechanism;
-use super::ParameterError;
 use asymbot::batch::OnError;
-use asymbot::plan::{self, Limits, MarginLimits, PlanBatchError, PlanError, Planner, TaskPath};
-use asymbot::Model;
-
-/// The exception of a planning error; `index` is the grid point at fault, or in a batch the
-/// path (`batch`).
-fn plan_err(py: Python<'_>, e: &PlanError, batch: Option<usize>) -> PyErr {
-    let (msg, index) = match batch {
-        Some(i) => (PlanBatchError { index: i, error: *e }.to_string(), Some(i)),
-        None => (e.to_string(), e.index()),
-    };
-    match e {
-        PlanError::Invalid(err) | PlanError::Path { error: err, .. } => exception(py, err, msg, index),
-        PlanError::CannotHold { .. } | PlanError::CannotMove { .. } => {
-            let err = ParameterError::new_err(msg);
-            let _ = err.value(py).setattr("index", index);
-            err
-        }
-    }
-}
+use asymbot::plan::{self, Limits, MarginLimits, Planner, TaskPath};
+use asymbot::{Error, Model};
 
 /// The path's arrays: s (N,), x, xp, xpp (N, 3) and the piece lengths.
 struct PathIn {
@@ -96,9 +78,9 @@ fn planner(
     model: Option<&Bound<'_, PyAny>>,
     margins: Option<(f64, f64, f64)>,
 ) -> PyResult<Planner> {
-    let err = |e| plan_err(py, &PlanError::Invalid(e), None);
+    let err = core_err(py);
     let limits = Limits::new(triple("tau_max", Some(tau_max))?, triple("qd_max", qd_max)?, triple("qdd_max", qdd_max)?)
-        .map_err(err)?;
+        .map_err(&err)?;
     let margins = match margins {
         Some((d, j, p)) => MarginLimits::new(d, j, p).map_err(err)?,
         None => MarginLimits::default(),
@@ -114,8 +96,8 @@ impl PyMechanism {
     ///
     /// The fastest motion along the task-space path sampled at s (N,) with x, x′ = dx/ds and
     /// x″ (N, 3), made of pieces of `pieces[k]` grid points, each run from rest to rest,
-    /// within |tau| ≤ tau_max (and |qd| ≤ qd_max, |qdd| ≤ qdd_max; None: no limit; a scalar
-    /// applies to all three), by TOPP-RA on the closed-form dynamics. Returns the total time
+    /// within |tau| ≤ tau_max (and |qd| ≤ qd_max, |qdd| ≤ qdd_max; inf or None: no limit; a
+    /// scalar applies to all three; some effort or acceleration limit must be finite), by TOPP-RA on the closed-form dynamics. Returns the total time
     /// (s) and, per grid point, the time, ṡ, s̈ on the interval that starts there, the
     /// maximum-velocity curve, the code of the constraint closest to its limit (0–2 effort,
     /// 3–5 rate, 6–8 acceleration of actuators 1–3; 255 at a piece's end) and its use
@@ -141,9 +123,7 @@ impl PyMechanism {
         let mut p = planner(py, self, &tau_max, qd_max.as_ref(), qdd_max.as_ref(), model.as_ref(), margins)?;
         let path = PathIn::new(&s, &x, &xp, &xpp, pieces, sd_cap.as_ref())?;
         let n = path.s.len();
-        let duration = py
-            .detach(|| p.plan(&path.path(), &asymbot::nalgebra::Vector3::zeros()))
-            .map_err(|e| plan_err(py, &e, None))?;
+        let duration = py.detach(|| p.plan(&path.path())).map_err(core_err(py))?;
         let prof = p.profile();
         let arrays = [prof.t, prof.sd, prof.sdd, prof.sd_max, prof.usage].map(|v| {
             let a = output(py, Some(n), &[]);
@@ -171,9 +151,10 @@ impl PyMechanism {
     /// -> durations (K,).
     ///
     /// The time of `time_optimal` for the path translated by each of the K rows of `offsets`
-    /// (m), planned in Rust over all cores (no Python object per path or grid point). With
-    /// errors="mask" returns (durations, ok, code): NaN where a copy cannot be planned, and
-    /// the code of its error (10, invalid_parameter, for limits too weak there).
+    /// (m), planned in Rust over all cores (no Python object per path or grid point); an
+    /// error names the path (`index`) and its offset. With errors="mask" returns (durations,
+    /// ok, code): NaN where a copy cannot be planned, and the code of its error (10,
+    /// invalid_parameter, for limits too weak there).
     #[pyo3(signature = (s, x, xp, xpp, pieces, offsets, tau_max, *, qd_max = None, qdd_max = None, model = None, margins = None, errors = "raise"))]
     fn time_optimal_durations<'py>(
         &self,
@@ -207,7 +188,7 @@ impl PyMechanism {
                 Errors::Mask => OnError::Mask(c),
             };
             py.detach(|| plan::durations(&p, &path.path(), &offsets.data, t, on_error))
-                .map_err(|e| plan_err(py, &e.error, Some(e.index)))?;
+                .map_err(|e| to_pyerr(py, &Error::from(e)))?;
         }
         if errors == Errors::Raise {
             return Ok(times.into_any());

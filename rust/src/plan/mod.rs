@@ -24,22 +24,21 @@
 // every check is written so that NaN fails it: !(v > 0.0), not v <= 0.0
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod path;
 mod topp;
-
-use core::fmt;
 
 use nalgebra::Vector3;
 
 use crate::batch::OnError;
 use crate::dynamics::{self, Model, PathTerms};
-use crate::error::{finite, Error, ErrorCode, Num, Singularity};
+use crate::error::{finite, BatchError, Error, ErrorCode, GridPoint, Input, Place, Singularity};
 use crate::kinematics::{self, Assembly, Configuration};
 use crate::mechanism::{JointAccelerations, JointRates, Kernel, Mechanism};
 use crate::Limb;
 use topp::{u_max, Half, Interval};
 
-/// The actuators' limits: |τ_i| ≤ tau_max\[i\] (N, N·m, N·m), and optionally |q̇_i| ≤ qd_max\[i\]
-/// (m/s, rad/s, rad/s) and |q̈_i| ≤ qdd_max\[i\] (m/s², rad/s², rad/s²; +∞ for none).
+/// The actuators' limits: |τ_i| ≤ tau_max\[i\] (N, N·m, N·m), |q̇_i| ≤ qd_max\[i\] (m/s,
+/// rad/s, rad/s) and |q̈_i| ≤ qdd_max\[i\] (m/s², rad/s², rad/s²), each +∞ for none.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Limits {
     tau_max: [f64; 3],
@@ -52,20 +51,22 @@ const QD_NAMES: [&str; 3] = ["qd_max[0]", "qd_max[1]", "qd_max[2]"];
 const QDD_NAMES: [&str; 3] = ["qdd_max[0]", "qdd_max[1]", "qdd_max[2]"];
 
 impl Limits {
-    /// Effort limits (finite, > 0) and rate and acceleration limits (> 0, +∞ for none).
+    /// Effort, rate and acceleration limits, each > 0 (+∞ for none); some effort or
+    /// acceleration limit must be finite, since without one nothing bounds s̈ and the motion
+    /// would take no time.
     pub fn new(tau_max: [f64; 3], qd_max: [f64; 3], qdd_max: [f64; 3]) -> Result<Self, Error> {
-        let check = |names: [&'static str; 3], v: [f64; 3], finite: bool| {
-            for (name, value) in names.into_iter().zip(v) {
-                if !(value > 0.0) || (finite && !value.is_finite()) {
-                    let requirement = if finite { "finite and > 0" } else { "> 0 (inf for none)" };
-                    return Err(Error::InvalidParameter { name, value, requirement });
-                }
+        for (names, v) in [(TAU_NAMES, tau_max), (QD_NAMES, qd_max), (QDD_NAMES, qdd_max)] {
+            if let Some((name, value)) = names.into_iter().zip(v).find(|(_, value)| !(*value > 0.0)) {
+                return Err(Error::InvalidParameter { name, value, requirement: "> 0 (inf for none)" });
             }
-            Ok(())
-        };
-        check(TAU_NAMES, tau_max, true)?;
-        check(QD_NAMES, qd_max, false)?;
-        check(QDD_NAMES, qdd_max, false)?;
+        }
+        if !tau_max.iter().chain(&qdd_max).any(|v| v.is_finite()) {
+            return Err(Error::InvalidParameter {
+                name: "tau_max",
+                value: f64::INFINITY,
+                requirement: "finite for some actuator (or some qdd_max finite): with no limit on the accelerations the motion takes no time",
+            });
+        }
         Ok(Limits { tau_max, qd_max, qdd_max })
     }
 
@@ -221,125 +222,6 @@ impl TaskPath<'_> {
     }
 }
 
-/// Why a path cannot be planned. Each variant names the grid point at fault.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum PlanError {
-    /// A limit or the grid is invalid.
-    Invalid(Error),
-    /// Grid point `index` is outside the workspace or closer to a singularity than the margin
-    /// limits allow (the [`Error`] says which).
-    Path {
-        /// grid point
-        index: usize,
-        /// its s (m)
-        s: f64,
-        /// its x (m)
-        x: [f64; 3],
-        /// what is wrong there
-        error: Error,
-    },
-    /// The effort limit of actuator `joint` (0, 1, 2) cannot hold the robot still at grid
-    /// point `index`: gravity (and Coulomb friction, for a motion along the path) need
-    /// |τ_joint| = `effort` > `limit`.
-    CannotHold {
-        /// grid point
-        index: usize,
-        /// its s (m)
-        s: f64,
-        /// its x (m)
-        x: [f64; 3],
-        /// actuator 0, 1 or 2
-        joint: usize,
-        /// the effort needed at rest (N or N·m)
-        effort: f64,
-        /// its limit
-        limit: f64,
-    },
-    /// No motion is possible from grid point `index` within the limits (the speed the
-    /// limits allow there, and beyond, is zero).
-    CannotMove {
-        /// grid point
-        index: usize,
-        /// its s (m)
-        s: f64,
-        /// its x (m)
-        x: [f64; 3],
-    },
-}
-
-impl PlanError {
-    /// The code of this error in a masked batch: that of the path's [`Error`], and
-    /// [`ErrorCode::InvalidParameter`] for limits that are invalid or too weak.
-    pub fn code(&self) -> ErrorCode {
-        match self {
-            PlanError::Invalid(e) | PlanError::Path { error: e, .. } => e.code(),
-            PlanError::CannotHold { .. } | PlanError::CannotMove { .. } => ErrorCode::InvalidParameter,
-        }
-    }
-
-    /// The grid point at fault, if any.
-    pub fn index(&self) -> Option<usize> {
-        match *self {
-            PlanError::Invalid(_) => None,
-            PlanError::Path { index, .. }
-            | PlanError::CannotHold { index, .. }
-            | PlanError::CannotMove { index, .. } => Some(index),
-        }
-    }
-}
-
-/// "grid point i (s = … m, x = (…) m)".
-struct At(usize, f64, [f64; 3]);
-
-impl fmt::Display for At {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let At(i, s, x) = *self;
-        write!(f, "grid point {i} (s = {} m, x = ({}, {}, {}) m)", Num(s), Num(x[0]), Num(x[1]), Num(x[2]))
-    }
-}
-
-const UNITS: [&str; 3] = ["N", "N m", "N m"];
-
-impl fmt::Display for PlanError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match *self {
-            PlanError::Invalid(e) => write!(f, "{e}"),
-            PlanError::Path { index, s, x, error } => write!(f, "the path leaves the usable workspace at {}: {error}", At(index, s, x)),
-            PlanError::CannotHold { index, s, x, joint, effort, limit } => write!(
-                f,
-                "tau_max[{joint}] = {} {u} cannot hold the robot still at {}: gravity (and Coulomb friction) need |tau{}| = {} {u}",
-                Num(limit),
-                At(index, s, x),
-                joint + 1,
-                Num(effort),
-                u = UNITS[joint],
-            ),
-            PlanError::CannotMove { index, s, x } => {
-                write!(f, "the limits allow no motion at {}: raise them", At(index, s, x))
-            }
-        }
-    }
-}
-
-impl core::error::Error for PlanError {}
-
-/// A planning error in a batch of paths, with the index of the first path that failed.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PlanBatchError {
-    /// the path (offset) that failed
-    pub index: usize,
-    /// why
-    pub error: PlanError,
-}
-
-impl fmt::Display for PlanBatchError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "path {}: {}", self.index, self.error)
-    }
-}
-
-impl core::error::Error for PlanBatchError {}
-
 /// What the planner knows of one grid point.
 #[derive(Clone, Copy, Debug)]
 struct Point {
@@ -451,34 +333,36 @@ impl Planner {
         6 + 2 * self.accel.iter().filter(|a| **a).count()
     }
 
-    /// The fastest motion along `path` translated by `offset` (m): returns the total time (s);
-    /// [`Planner::profile`] gives the rest.
-    pub fn plan(&mut self, path: &TaskPath<'_>, offset: &Vector3<f64>) -> Result<f64, PlanError> {
+    /// The fastest motion along `path`: returns the total time (s); [`Planner::profile`]
+    /// gives the rest. An error at a grid point names it ([`Error::grid_point`]).
+    pub fn plan(&mut self, path: &TaskPath<'_>) -> Result<f64, Error> {
+        self.plan_translated(path, &Vector3::zeros())
+    }
+
+    /// [`Planner::plan`] of `path` translated by `offset` (m), as [`durations`] plans each of
+    /// its copies: the grid points' x are x + offset.
+    pub fn plan_translated(&mut self, path: &TaskPath<'_>, offset: &Vector3<f64>) -> Result<f64, Error> {
         let duration = self.plan_time(path, offset)?;
         self.details(path);
         Ok(duration)
     }
 
-    /// [`Planner::plan`] without the maximum-velocity curve and the active constraints (the
-    /// profile's `sd_max`, `active` and `usage` are left stale), for the batch.
-    fn plan_time(&mut self, path: &TaskPath<'_>, offset: &Vector3<f64>) -> Result<f64, PlanError> {
-        path.check().map_err(PlanError::Invalid)?;
-        finite("offset", offset).map_err(PlanError::Invalid)?;
+    /// [`Planner::plan_translated`] without the maximum-velocity curve and the active
+    /// constraints (the profile's `sd_max`, `active` and `usage` are left stale), for the
+    /// batch.
+    fn plan_time(&mut self, path: &TaskPath<'_>, offset: &Vector3<f64>) -> Result<f64, Error> {
+        path.check()?;
+        finite("offset", offset)?;
         let n = path.len();
         let m = self.rows_per_point();
         self.points.clear();
         for i in 0..n {
             let x = TaskPath::row(path.x, i) + offset;
-            let at = |error| PlanError::Path { index: i, s: path.s[i], x: x.into(), error };
-            let pt = self.point(&x, &TaskPath::row(path.xp, i), &TaskPath::row(path.xpp, i)).map_err(at)?;
-            self.hold_still(&pt).map_err(|(joint, effort, limit)| PlanError::CannotHold {
-                index: i,
-                s: path.s[i],
-                x: x.into(),
-                joint,
-                effort,
-                limit,
-            })?;
+            let at = GridPoint { index: i, s: path.s[i], x: x.into() };
+            let pt = self
+                .point(&x, &TaskPath::row(path.xp, i), &TaskPath::row(path.xpp, i))
+                .map_err(|e| e.at(Place { point: Some(at), ..Place::default() }))?;
+            self.hold_still(&pt).map_err(|(joint, effort, limit)| Error::CannotHold { at, joint, effort, limit })?;
             self.points.push(pt);
         }
         self.widen_coulomb(path.pieces);
@@ -653,17 +537,9 @@ impl Planner {
 
     /// Plans the piece of grid points start..end, rest to rest, from time t[start]; returns
     /// its duration.
-    fn piece(
-        &mut self,
-        path: &TaskPath<'_>,
-        offset: &Vector3<f64>,
-        start: usize,
-        end: usize,
-    ) -> Result<f64, PlanError> {
-        let at = |i: usize| (i, path.s[i], (TaskPath::row(path.x, i) + offset).into());
-        let cannot_move = |i: usize| {
-            let (index, s, x) = at(i);
-            PlanError::CannotMove { index, s, x }
+    fn piece(&mut self, path: &TaskPath<'_>, offset: &Vector3<f64>, start: usize, end: usize) -> Result<f64, Error> {
+        let cannot_move = |i: usize| Error::CannotMove {
+            at: GridPoint { index: i, s: path.s[i], x: (TaskPath::row(path.x, i) + offset).into() },
         };
         let mut buf = [Half::default(); 2 * MAX_ROWS + 1];
         // backward: the controllable sets K_i = [0, k_hi[i]], K_end = {0}
@@ -752,7 +628,8 @@ impl Planner {
 /// translations (3K values, m), `times` receives K durations (s). With the `parallel`
 /// feature the paths are spread over all cores, one planner (a clone of `planner`, whose
 /// vectors it reuses) per thread. A path that cannot be planned stops the batch
-/// ([`OnError::Raise`]) or gets NaN and the code of its error ([`OnError::Mask`]).
+/// ([`OnError::Raise`]: the [`BatchError`] names the path and its offset) or gets NaN and
+/// the code of its error ([`OnError::Mask`]).
 ///
 /// # Panics
 /// If `times` (or the codes) do not hold K values, or the path's slices disagree.
@@ -762,7 +639,7 @@ pub fn durations(
     offsets: &[f64],
     times: &mut [f64],
     on_error: OnError<'_>,
-) -> Result<usize, PlanBatchError> {
+) -> Result<usize, BatchError> {
     let k = offsets.len() / 3;
     assert!(offsets.len() == 3 * k && times.len() == k, "3K offsets and K times");
     let mut codes = match on_error {
@@ -772,7 +649,7 @@ pub fn durations(
             Some(c)
         }
     };
-    let run = |start: usize, times: &mut [f64], mut codes: Option<&mut [u8]>| -> Result<usize, PlanBatchError> {
+    let run = |start: usize, times: &mut [f64], mut codes: Option<&mut [u8]>| -> Result<usize, BatchError> {
         let mut p = planner.clone();
         let mut failed = 0;
         for (r, time) in times.iter_mut().enumerate() {
@@ -780,7 +657,10 @@ pub fn durations(
             let (value, code) = match p.plan_time(path, &offset) {
                 Ok(t) => (t, ErrorCode::Ok),
                 Err(error) => match codes {
-                    None => return Err(PlanBatchError { index: start + r, error }),
+                    None => {
+                        let input = Some(Input::new("offset", &offset));
+                        return Err(BatchError { index: start + r, input, error });
+                    }
                     Some(_) => (f64::NAN, error.code()),
                 },
             };
@@ -888,7 +768,11 @@ mod tests {
     #[test]
     fn limits_are_checked() {
         assert!(matches!(Limits::efforts([1.0, 0.0, 1.0]), Err(Error::InvalidParameter { name: "tau_max[1]", .. })));
-        assert!(Limits::efforts([1.0, f64::INFINITY, 1.0]).is_err());
+        // inf: no limit for that actuator, but some effort or acceleration limit must be finite
+        assert_eq!(Limits::efforts([1.0, f64::INFINITY, 1.0]).unwrap().tau_max()[1], f64::INFINITY);
+        assert!(matches!(Limits::efforts([f64::INFINITY; 3]), Err(Error::InvalidParameter { name: "tau_max", .. })));
+        assert!(Limits::new([f64::INFINITY; 3], [1.0; 3], [f64::INFINITY; 3]).is_err());
+        assert!(Limits::new([f64::INFINITY; 3], [f64::INFINITY; 3], [f64::INFINITY, 1.0, f64::INFINITY]).is_ok());
         assert!(Limits::new([1.0; 3], [f64::INFINITY; 3], [1.0, -1.0, 1.0]).is_err());
         assert!(Limits::new([1.0; 3], [f64::NAN; 3], [1.0; 3]).is_err());
         assert!(MarginLimits::new(0.1, -0.1, 0.3).is_err());
