@@ -1,13 +1,16 @@
 """asymbot.paths: straight segments and quintic corner blends, continuous to the second
-derivative; the Adept cycle and its checks; the planner's grid."""
+derivative; the Adept cycle and its checks; the planner's grid; the Rust builders
+(asymbot_rs.Path) give the same paths and grids."""
 
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
 
+import asymbot_rs
 from asymbot import paths
 from asymbot.errors import ParameterError, SingularityError, WorkspaceError
 from asymbot.trajectories import Tolerances
@@ -150,3 +153,100 @@ def test_the_grid_puts_points_on_the_blends_and_refuses_too_few() -> None:
     for bad in (5, 2.5, True):
         with pytest.raises(ParameterError, match="grid"):
             p.grid(bad)  # type: ignore[arg-type]
+
+
+# --------------------------------------------------------------------------------------------
+# the Rust builders (asymbot_rs.Path, asymbot::plan::path) give the same paths and grids
+
+
+RUST_CASES = {
+    "adept-x1": (lambda: paths.adept_cycle(radius=0.01), lambda: asymbot_rs.Path.adept_cycle()),
+    "adept-x2-2mm": (lambda: paths.adept_cycle((0.0, -0.1525, 0.32), "x2", 0.02, 0.25, 0.002, check=False),
+                     lambda: asymbot_rs.Path.adept_cycle((0.0, -0.1525, 0.32), "x2", 0.02, 0.25, 0.002)),
+    "adept-sharp": (lambda: paths.adept_cycle(radius=0.0), lambda: asymbot_rs.Path.adept_cycle(radius=0.0)),
+    "corners-4mm": (lambda: paths.polyline(CORNERS, 0.004), lambda: asymbot_rs.Path.polyline(CORNERS, 0.004)),
+    "corners-10mm": (lambda: paths.polyline(CORNERS, 0.01), lambda: asymbot_rs.Path.polyline(CORNERS, 0.01)),
+    "corners-sharp": (lambda: paths.polyline(CORNERS), lambda: asymbot_rs.Path.polyline(CORNERS)),
+}
+
+
+def agree(a, b, scale: float) -> None:
+    """a and b within 1e-12 of ``scale``, the path's largest value of that quantity."""
+    assert np.shape(a) == np.shape(b)
+    assert np.max(np.abs(np.asarray(a) - np.asarray(b)), initial=0.0) <= 1e-12 * scale
+
+
+@pytest.mark.parametrize("case", RUST_CASES)
+@pytest.mark.parametrize("n,share", [(1000, paths.BLEND_SHARE), (401, paths.BLEND_SHARE), (1000, 0.2)])
+def test_the_rust_grid_is_the_python_grid(case: str, n: int, share: float) -> None:
+    py, rs = (make() for make in RUST_CASES[case])
+    g = py.grid(n, share)
+    s, stroke, x, xp, xpp, pieces = rs.grid(n, share)
+    assert pieces == g.pieces and stroke.tolist() == g.stroke.tolist()
+    agree(s, g.s, py.length)
+    for mine, theirs in ((x, g.x), (xp, g.xp), (xpp, g.xpp)):
+        agree(mine, theirs, float(np.max(np.abs(theirs))))
+
+
+@pytest.mark.parametrize("case", RUST_CASES)
+def test_the_rust_path_is_the_python_path(case: str) -> None:
+    py, rs = (make() for make in RUST_CASES[case])
+    assert len(rs.starts) == len(py.strokes)
+    agree(rs.starts, py.starts, py.length)
+    agree(rs.length, py.length, py.length)
+    agree(rs.stroke_lengths, [st.length for st in py.strokes], py.length)
+    assert rs.radii == tuple(st.radius for st in py.strokes)
+    for mine, st in zip(rs.points, py.strokes):
+        np.testing.assert_array_equal(mine, st.points)
+    for mine, st in zip(rs.blends, py.strokes):
+        agree(mine, st.blends, py.length)
+    assert rs.arc_length() == pytest.approx(py.arc_length(), rel=1e-13)
+    # anywhere on the path, with the stroke given or found (a joint belongs to the later one)
+    s = np.concatenate([np.linspace(-0.01, py.length + 0.01, 2001), py.starts])
+    x, xp, xpp = py.evaluate(s)
+    mine = rs.evaluate(s)
+    for a, b in zip(mine, (x, xp, xpp)):
+        agree(a, b, float(np.max(np.abs(b))))
+    stroke = np.zeros(s.size, int)
+    for a, b in zip(rs.evaluate(s, stroke), py.evaluate(s, stroke)):
+        agree(a, b, float(np.max(np.abs(b))))
+    one = rs.evaluate(float(s[7]), 0)
+    assert one[0].shape == (3,) and np.allclose(one[0], py.evaluate([s[7]], [0])[0][0], rtol=0.0, atol=1e-15)
+    moved = rs.translated((0.01, -0.02, 0.0))
+    agree(moved.grid(500)[2], py.translated((0.01, -0.02, 0.0)).grid(500).x, 0.5)
+
+
+def test_the_rust_builders_refuse_what_python_refuses() -> None:
+    p, r = paths.adept_cycle(radius=0.01), asymbot_rs.Path.adept_cycle()
+    # the same grid is named as the smallest that would do
+    with pytest.raises(ParameterError, match="too coarse") as theirs:
+        p.check_grid(p.grid(200))
+    with pytest.raises(ParameterError, match="too coarse") as mine:
+        r.check_grid(200)
+    need = [re.search(r"corner radius 0\.01 m: .* use a grid of (\d+) points", str(e.value)) for e in (mine, theirs)]
+    assert need[0] and need[1] and need[0][1] == need[1][1], (mine.value, theirs.value)
+    r.check_grid(1000)
+    bad = [
+        (dict(radius=0.03), "smaller radius"),
+        (dict(radius=-0.01), "radius"),
+        (dict(axis="x3"), "axis"),
+        (dict(height=0.0), "height"),
+        (dict(length=math.inf), "length"),
+    ]
+    for kwargs, word in bad:
+        with pytest.raises(ParameterError, match=word):
+            asymbot_rs.Path.adept_cycle(**kwargs)  # type: ignore[arg-type]
+    with pytest.raises(asymbot_rs.AsymbotError, match=r"at\[1\] = NaN is not finite"):
+        asymbot_rs.Path.adept_cycle((0.0, math.nan, 0.3))
+    with pytest.raises(ParameterError, match="split it into strokes"):
+        asymbot_rs.Path.polyline([[0, 0, 0.3], [0.1, 0, 0.3], [0.0, 0.001, 0.3]], 0.001)
+    with pytest.raises(ParameterError, match="coincide"):
+        asymbot_rs.Path.polyline([[0, 0, 0.3], [0, 0, 0.3]])
+    with pytest.raises(ParameterError, match="at least 2 waypoints"):
+        asymbot_rs.Path.polyline([[0, 0, 0.3]])
+    with pytest.raises(ParameterError, match=r"grid must be an integer >= 12 .*got 5"):
+        r.grid(5)
+    with pytest.raises(ParameterError, match="sample 1: parameter s = NaN must be finite"):
+        r.evaluate([0.0, math.nan])
+    with pytest.raises(ParameterError, match="stroke"):
+        r.evaluate(0.0, 2)

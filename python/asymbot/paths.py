@@ -341,7 +341,7 @@ class Path:
         weight = np.where(blend, share / max(lengths[blend].sum(), 1e-300), (1.0 - share) / lengths[~blend].sum())
         ideal = (n - k) * lengths * weight / (lengths * weight).sum()
         count = np.maximum(1, np.floor(ideal).astype(int))
-        order = np.argsort(count - ideal)  # the largest shortfalls first
+        order = np.argsort(count - ideal, kind="stable")  # the largest shortfalls first (ties: the earlier piece)
         count[order[: max(0, n - k - int(count.sum()))]] += 1
         while count.sum() > n - k:  # (only when short pieces were raised to 1)
             count[np.argmax(count)] -= 1
@@ -485,15 +485,15 @@ def check_path(path: Path, mech=None, tolerances: Tolerances | None = None, spac
 
     if not np.all(ok):
         i = int(np.argmin(ok))
-        why = ""
+        at = where(i)
         try:
             mech.inverse_kinematics(x[i])
-        except WorkspaceError as exc:
-            why = f": {exc}"
+        except WorkspaceError as exc:  # its message names x
+            at = f"s = {s[i]:.6g} m: {exc}"
         reach = float(np.max(np.abs(x[:, 0])))
         if reach >= p.a2:
-            why += f"; the path reaches |x1| = {reach:.6g} m >= a2 = {p.a2:g} m, where the distal bars cannot reach"
-        raise WorkspaceError(f"the path leaves the working mode at {where(i)}{why}")
+            at += f"; the path reaches |x1| = {reach:.6g} m >= a2 = {p.a2:g} m, where the distal bars cannot reach"
+        raise WorkspaceError(f"the path leaves the working mode at {at}")
     values = margins(mech, q, x)
     limits = dict(zip(MEASURES, (tol.det_jx, tol.jq, tol.jq, tol.parallelogram)))
     bad = [(int(idx[0]), name) for name in MEASURES if (idx := np.flatnonzero(~(values[name] >= limits[name]))).size]

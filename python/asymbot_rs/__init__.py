@@ -1,7 +1,8 @@
 """The compiled core of asymbot (Rust): ``Mechanism`` with scalar and batched calls, the
-``ComputedTorque`` controller, the exceptions, the constants of the core, and the SIMD
-level of the batched calls (``simd_level()``, ``simd_levels()``). It stands on
-its own: nothing here imports the ``asymbot`` package."""
+``ComputedTorque`` controller, ``Path`` (task-space paths and their grid for the planner),
+the exceptions, the constants of the core, and the SIMD level of the batched calls
+(``simd_level()``, ``simd_levels()``). It stands on its own: nothing here imports the
+``asymbot`` package."""
 
 from ._core import (
     DEFAULT_SINGULAR_TOL,
@@ -13,6 +14,7 @@ from ._core import (
     ComputedTorque,
     Mechanism,
     ParameterError,
+    Path,
     SingularityError,
     WorkspaceError,
     __version__,
@@ -31,6 +33,7 @@ __all__ = [
     "ComputedTorque",
     "Mechanism",
     "ParameterError",
+    "Path",
     "SingularityError",
     "WorkspaceError",
     "__version__",

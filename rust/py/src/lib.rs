@@ -15,6 +15,7 @@ mod convert;
 mod derivatives;
 mod mechanism;
 mod params;
+mod path;
 mod pickle;
 mod plan;
 mod regressor;
@@ -61,6 +62,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add_class::<mechanism::PyMechanism>()?;
     m.add_class::<control::PyComputedTorque>()?;
+    m.add_class::<path::PyPath>()?;
     m.add_function(wrap_pyfunction!(params::complete_params, m)?)?;
     m.add_function(wrap_pyfunction!(simd::simd_level, m)?)?;
     m.add_function(wrap_pyfunction!(simd::simd_levels, m)?)?;

@@ -1,0 +1,222 @@
+//! `asymbot_rs.Path`: the task-space paths of `asymbot::plan::path` (the Adept cycle,
+//! polylines with corner blends), their grid for the planner and their values at any s.
+
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyTuple;
+
+use super::convert::{core_err, output, rows, run, vec3, ArrayIn, Real};
+use super::ParameterError;
+use asymbot::nalgebra::Vector3;
+use asymbot::plan::path::{self, Axis, Path, BLEND_SHARE};
+use asymbot::BatchError;
+
+/// A path of strokes, each run from rest to rest: straight segments joined by quintic corner
+/// blends, continuous in x, x′ and x″ (see `asymbot.paths`, whose grid it gives). s runs over
+/// [0, length], stroke k over [starts[k], starts[k] + stroke_lengths[k]].
+#[pyclass(name = "Path", module = "asymbot_rs", frozen)]
+pub(crate) struct PyPath {
+    inner: Path,
+}
+
+/// The (K, 3) rows of an array argument, as points.
+fn points(name: &str, a: &ArrayIn<'_>) -> PyResult<Vec<Vector3<f64>>> {
+    let r = rows(name, a)?;
+    if r.batch.is_none() {
+        return Err(PyValueError::new_err(format!("{name} must have shape (K, 3), got (3,)")));
+    }
+    Ok(r.data.chunks_exact(3).map(Vector3::from_column_slice).collect())
+}
+
+/// A new (N, 3) array of the rows `values` (3N values).
+fn array3<'py>(py: Python<'py>, batch: Option<usize>, values: &[f64]) -> Bound<'py, PyAny> {
+    let a = output(py, batch, &[3]);
+    // SAFETY: the array was just made and nothing else refers to it
+    unsafe { a.as_slice_mut() }.expect("a new array is contiguous").copy_from_slice(values);
+    a.into_any()
+}
+
+#[pymethods]
+impl PyPath {
+    /// adept_cycle(at=(-0.1525, 0, 0.32), axis="x1", height=0.025, length=0.305,
+    /// radius=0.01) -> Path: the Adept cycle from `at` (m), `height` up (−x3), `length` along
+    /// +axis ("x1" or "x2"), `height` down and back, two strokes with corner blends of
+    /// `radius` (m; 0 stops at the corners). Not checked against a mechanism (the planner
+    /// checks its grid points).
+    #[staticmethod]
+    #[pyo3(signature = (at = None, axis = "x1", height = Real(0.025), length = Real(0.305), radius = Real(0.01)), text_signature = "(at=(-0.1525, 0.0, 0.32), axis='x1', height=0.025, length=0.305, radius=0.01)")]
+    fn adept_cycle(
+        py: Python<'_>,
+        at: Option<ArrayIn<'_>>,
+        axis: &str,
+        height: Real,
+        length: Real,
+        radius: Real,
+    ) -> PyResult<Self> {
+        let at = match at {
+            Some(a) => vec3("at", &a)?,
+            None => Vector3::new(-0.1525, 0.0, 0.32),
+        };
+        let axis = match axis {
+            "x1" => Axis::X1,
+            "x2" => Axis::X2,
+            _ => return Err(ParameterError::new_err(format!("axis must be 'x1' or 'x2', got {axis:?}"))),
+        };
+        let inner = py.detach(|| path::adept_cycle(at, axis, height.0, length.0, radius.0)).map_err(core_err(py))?;
+        Ok(PyPath { inner })
+    }
+
+    /// polyline(points, radius=0.0) -> Path: through `points` (K, 3) one stroke with corner
+    /// blends of `radius` (m), or with radius 0 one stroke per segment (a stop at each corner).
+    #[staticmethod]
+    #[pyo3(signature = (points, radius = Real(0.0)))]
+    fn polyline(py: Python<'_>, points: ArrayIn<'_>, radius: Real) -> PyResult<Self> {
+        let p = self::points("points", &points)?;
+        let inner = py.detach(|| path::polyline(&p, radius.0)).map_err(core_err(py))?;
+        Ok(PyPath { inner })
+    }
+
+    /// The range of s (m).
+    #[getter]
+    fn length(&self) -> f64 {
+        self.inner.length()
+    }
+
+    /// Where each stroke starts on s (m).
+    #[getter]
+    fn starts<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        PyTuple::new(py, self.inner.starts())
+    }
+
+    /// The range of s of each stroke (m).
+    #[getter]
+    fn stroke_lengths<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        PyTuple::new(py, self.inner.strokes().iter().map(|s| s.length()))
+    }
+
+    /// The corner radius of each stroke (m; 0 for a straight one).
+    #[getter]
+    fn radii<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        PyTuple::new(py, self.inner.strokes().iter().map(|s| s.radius()))
+    }
+
+    /// The waypoints of each stroke, (K, 3) arrays (m).
+    #[getter]
+    fn points<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let arrays = self.inner.strokes().iter().map(|s| {
+            let flat: Vec<f64> = s.points().iter().flat_map(|p| p.iter().copied()).collect();
+            array3(py, Some(s.points().len()), &flat)
+        });
+        PyTuple::new(py, arrays)
+    }
+
+    /// The (s0, s1) of each corner blend of each stroke, on the stroke's s (m).
+    #[getter]
+    fn blends<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let per_stroke = self
+            .inner
+            .strokes()
+            .iter()
+            .map(|s| PyTuple::new(py, s.blends().collect::<Vec<_>>()))
+            .collect::<PyResult<Vec<_>>>()?;
+        PyTuple::new(py, per_stroke)
+    }
+
+    /// The geometric length ∫|x′| ds (m).
+    fn arc_length(&self) -> f64 {
+        self.inner.arc_length()
+    }
+
+    /// translated(offset) -> Path: the same path moved by `offset` (3,) (m).
+    fn translated(&self, offset: ArrayIn<'_>) -> PyResult<Self> {
+        Ok(PyPath { inner: self.inner.translated(&vec3("offset", &offset)?) })
+    }
+
+    /// evaluate(s, stroke=None) -> (x, xp, xpp): x(s), x′(s), x″(s) at `s` (a number: (3,)
+    /// each; (N,): (N, 3) each), each s clipped to its stroke's range; `stroke` (an int, or
+    /// (N,) ints) says which stroke each s belongs to (None: where two strokes meet, the
+    /// later one).
+    #[pyo3(signature = (s, stroke = None))]
+    fn evaluate<'py>(
+        &self,
+        py: Python<'py>,
+        s: ArrayIn<'py>,
+        stroke: Option<Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let batch = match s.shape() {
+            [] => None,
+            [n] => Some(*n),
+            shape => {
+                return Err(PyValueError::new_err(format!("s must be a number or have shape (N,), got {shape:?}")))
+            }
+        };
+        let s = s.values();
+        let n = s.len();
+        let strokes: Vec<usize> = match stroke.filter(|k| !k.is_none()) {
+            None => s.iter().map(|&s| self.inner.stroke_at(s)).collect(),
+            Some(k) => match k.extract::<usize>() {
+                Ok(k) => vec![k; n],
+                Err(_) => k.extract::<Vec<usize>>().map_err(|_| {
+                    PyValueError::new_err("stroke must be None, a stroke index or one per s (non-negative ints)")
+                })?,
+            },
+        };
+        if strokes.len() != n {
+            return Err(PyValueError::new_err(format!(
+                "stroke must hold one index per s ({n}), got {}",
+                strokes.len()
+            )));
+        }
+        let mut out = [vec![0.0; 3 * n], vec![0.0; 3 * n], vec![0.0; 3 * n]];
+        run(py, batch, || {
+            for (i, (&s, &k)) in s.iter().zip(&strokes).enumerate() {
+                let p = self.inner.evaluate(s, k).map_err(|error| BatchError { index: i, input: None, error })?;
+                for (o, v) in out.iter_mut().zip([p.x, p.xp, p.xpp]) {
+                    o[3 * i..3 * i + 3].copy_from_slice(v.as_slice());
+                }
+            }
+            Ok(())
+        })?;
+        PyTuple::new(py, out.iter().map(|v| array3(py, batch, v)))
+    }
+
+    /// grid(n, blend_share=0.5) -> (s, stroke, x, xp, xpp, pieces): `n` grid points for the
+    /// planner, evenly spaced within each segment and each blend, the blends getting
+    /// `blend_share` of the intervals; s (n,), the stroke of each point (n,), x, x′, x″
+    /// (n, 3) and the points of each stroke (a tuple).
+    #[pyo3(signature = (n, blend_share = Real(BLEND_SHARE)))]
+    fn grid<'py>(&self, py: Python<'py>, n: usize, blend_share: Real) -> PyResult<Bound<'py, PyTuple>> {
+        let g = py.detach(|| self.inner.grid(n, blend_share.0)).map_err(core_err(py))?;
+        let stroke: Vec<i64> = g.stroke().iter().map(|&k| k as i64).collect();
+        PyTuple::new(
+            py,
+            [
+                PyArray1::from_slice(py, g.s()).into_any(),
+                PyArray1::from_slice(py, &stroke).into_any(),
+                array3(py, Some(n), g.x()),
+                array3(py, Some(n), g.xp()),
+                array3(py, Some(n), g.xpp()),
+                PyTuple::new(py, g.pieces())?.into_any(),
+            ],
+        )
+    }
+
+    /// check_grid(n, blend_share=0.5): raise ParameterError if the grid of `grid(n,
+    /// blend_share)` gives a corner blend fewer than 48 intervals, naming the blend and the
+    /// smallest grid that would do.
+    #[pyo3(signature = (n, blend_share = Real(BLEND_SHARE)))]
+    fn check_grid(&self, py: Python<'_>, n: usize, blend_share: Real) -> PyResult<()> {
+        py.detach(|| self.inner.grid(n, blend_share.0).and_then(|g| self.inner.check_grid(&g))).map_err(core_err(py))
+    }
+
+    fn __repr__(&self) -> String {
+        let radii: Vec<String> = self.inner.strokes().iter().map(|s| format!("{}", s.radius())).collect();
+        format!(
+            "Path(strokes={}, length={}, radii=({}))",
+            self.inner.strokes().len(),
+            self.inner.length(),
+            radii.join(", ")
+        )
+    }
+}
