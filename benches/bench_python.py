@@ -140,8 +140,13 @@ def main() -> None:
     q1, qd1, qdd1 = (np.ascontiguousarray(v[1234]) for v in sim2(5000))
     t_scalar = median_time(lambda: m.inverse_dynamics(q1, qd1, qdd1), 20000, rep)
     t_scalar_d = median_time(lambda: m.inverse_dynamics(q1, qd1, qdd1, model="distributed"), 20000, rep)
+    l1, ld1, ldd1 = q1.tolist(), qd1.tolist(), qdd1.tolist()
+    t_scalar_list = median_time(lambda: m.inverse_dynamics(l1, ld1, ldd1), 20000, rep)
+    list_ratio = interleaved_ratio(lambda: median_time(lambda: m.inverse_dynamics(l1, ld1, ldd1), 5000, 1),
+                                   lambda: median_time(lambda: m.inverse_dynamics(q1, qd1, qdd1), 5000, 1), 5 * rep)
     rows += [("numpy.add of two 3-vectors", t_add),
              ("scalar inverse_dynamics, lumped", t_scalar),
+             ("scalar inverse_dynamics, lumped, from Python lists", t_scalar_list),
              ("scalar inverse_dynamics, distributed", t_scalar_d)]
 
     t_scalar_dd = median_time(lambda: m.inverse_dynamics_derivatives(q1, qd1, qdd1), 20000, rep)
@@ -246,6 +251,8 @@ def main() -> None:
     print("| ratio | value |")
     print("|---|---|")
     print(f"| scalar call / numpy.add | {t_scalar / t_add:.2f} |")
+    print(f"| scalar call from lists / from float64 arrays (at most 1.5) | {t_scalar_list / t_scalar:.2f} "
+          f"(alternating, median of {5 * rep} rounds: {list_ratio:.2f}) |")
     print(f"| batched lumped N = 1e3 (SIMD level {asymbot_rs.simd_level()}) / numpy.exp per element | "
           f"{batched[(1000, 'lumped')] / t_exp:.1f} (alternating, median of {5 * rep} rounds: new outputs "
           f"{exp_ratio[False]:.1f}, both into out= {exp_ratio[True]:.1f}) |")

@@ -4,7 +4,7 @@ handling of shapes, dtypes, memory orders, errors and threads."""
 from __future__ import annotations
 
 from concurrent.futures import ThreadPoolExecutor
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 import pytest
@@ -150,6 +150,29 @@ def test_integer_input_is_converted() -> None:
     m = asymbot.Mechanism()
     np.testing.assert_array_equal(m.inverse_dynamics([0, 1, 1], [0, 0, 0], [0, 0, 0]),
                                   m.inverse_dynamics([0.0, 1.0, 1.0], [0.0] * 3, [0.0] * 3))
+
+
+def test_lists_and_tuples_of_numbers_are_read_as_numpy_reads_them() -> None:
+    """Lists and tuples of 3 Python floats or ints take the scalar calls' fast path; anything
+    else in them (bools, numpy scalars, complex, huge ints) the general conversion,
+    with numpy's answer."""
+    m = asymbot.Mechanism()
+    want = m.inverse_dynamics(np.array([0.01, 0.7, 1.0]), np.zeros(3), np.array([1.0, 0.0, 0.0]))
+    qs: list[Any] = [[0.01, 0.7, 1.0], (0.01, 0.7, 1), [np.float64(0.01), 0.7, np.int64(1)], np.array([0.01, 0.7, 1.0])]
+    qdds: list[Any] = [[1, 0, 0], (1.0, 0.0, 0.0), [True, False, False], [np.float32(1.0), 0, 0]]
+    for q in qs:
+        for qdd in qdds:
+            np.testing.assert_array_equal(m.inverse_dynamics(q, [0, 0, 0], qdd), want)
+    x = m.forward_kinematics((0.0, 1, 1.0))
+    assert x.shape == (3,) and x.dtype == np.float64
+    np.testing.assert_array_equal(x, m.forward_kinematics(np.array([0.0, 1.0, 1.0])))
+    with pytest.raises(TypeError, match="complex"):
+        m.forward_kinematics([0.0, 1.0, 1j])
+    # beyond float64's range an int is what numpy makes of it: refused, never read as inf
+    with pytest.raises((TypeError, ValueError, OverflowError)):
+        m.forward_kinematics([0, 1, 10**400])
+    with pytest.raises(ValueError, match="shape"):
+        m.forward_kinematics([0.0, 1.0])
 
 
 def test_empty_batch_gives_empty_result() -> None:

@@ -11,7 +11,7 @@ use numpy::{
 use numpy::{PyReadonlyArrayDyn, PyReadwriteArray};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyComplex, PyTuple};
+use pyo3::types::{PyComplex, PyFloat, PyInt, PyList, PyTuple};
 
 use super::{AsymbotError, ParameterError, SingularityError, WorkspaceError};
 use asymbot::batch::OnError;
@@ -25,8 +25,9 @@ const RELEASE_GIL_FROM: usize = 64;
 /// order). Complex input is a TypeError: converting it would drop the imaginary part with
 /// only a ComplexWarning.
 pub(crate) enum ArrayIn<'py> {
-    /// A float64 ndarray of shape (3,), read at once: the scalar calls' fast path, which
-    /// skips the general conversion and its borrow bookkeeping.
+    /// A float64 ndarray of shape (3,), or a list or tuple of 3 Python floats or ints, read at
+    /// once: the scalar calls' fast path, which skips the general conversion (for a list, a
+    /// new numpy array) and its borrow bookkeeping.
     Vec3([f64; 3]),
     /// Any other float64 ndarray, borrowed for reading until the call returns.
     Array(PyReadonlyArrayDyn<'py, f64>),
@@ -70,9 +71,37 @@ fn complex_error(what: &str) -> PyErr {
     PyTypeError::new_err(format!("complex values are not accepted ({what}): give real numbers"))
 }
 
+/// The values of a list or tuple of 3 Python floats or ints (not bools, nor numpy
+/// scalars), as numpy would convert them; None for anything else, which takes the general
+/// conversion.
+fn three_numbers(ob: &Bound<'_, PyAny>) -> Option<[f64; 3]> {
+    let number = |o: Bound<'_, PyAny>| {
+        if o.is_exact_instance_of::<PyFloat>() {
+            o.cast_into::<PyFloat>().ok().map(|f| f.value())
+        } else if o.is_exact_instance_of::<PyInt>() {
+            // beyond int64 numpy makes an object array: the general conversion says so
+            o.extract::<i64>().ok().map(|i| i as f64)
+        } else {
+            None
+        }
+    };
+    let items = if let Ok(l) = ob.cast::<PyList>() {
+        (l.len() == 3).then(|| [0, 1, 2].map(|i| l.get_item(i).ok()))?
+    } else if let Ok(t) = ob.cast::<PyTuple>() {
+        (t.len() == 3).then(|| [0, 1, 2].map(|i| t.get_item(i).ok()))?
+    } else {
+        return None;
+    };
+    let [a, b, c] = items.map(|o| o.and_then(number));
+    Some([a?, b?, c?])
+}
+
 impl<'a, 'py> FromPyObject<'a, 'py> for ArrayIn<'py> {
     type Error = PyErr;
     fn extract(ob: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        if let Some(v) = three_numbers(&ob) {
+            return Ok(ArrayIn::Vec3(v));
+        }
         if let Ok(a) = ob.cast::<PyArray1<f64>>() {
             if a.len() == 3 {
                 let (p, step) = (a.data(), a.strides()[0]);
