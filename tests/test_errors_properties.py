@@ -261,6 +261,16 @@ batches = st.sampled_from([0, 2, 3, 4, 6]).flatmap(
                         st.lists(row_rate, min_size=n, max_size=n)))
 
 
+def equal_for(engine: str, a, b) -> None:
+    """a equals b: bit for bit from the Rust core, whose results do not depend on the batch's
+    shape or layout; to rounding from the numpy reference, whose kernels may sum in another
+    order for another shape or layout."""
+    if engine == "rust":
+        np.testing.assert_array_equal(a, b)
+    else:
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-13 * max(float(np.max(np.abs(b), initial=0.0)), 1e-300))
+
+
 @pytest.mark.parametrize("engine", ["rust", pytest.param("ref", marks=REF_NAN_FIRST)])
 @SMALL_PROPERTY
 @given(batch=batches, model=st.sampled_from(MODELS))
@@ -279,7 +289,7 @@ def test_property_batch_is_its_single_samples(engine, batch, model) -> None:
         if not bad:
             assert whole.ok, whole
             want = np.array([s.value for s in singles]).reshape(np.shape(whole.value))
-            np.testing.assert_array_equal(whole.value, want)
+            equal_for(engine, whole.value, want)
         else:
             i = bad[0]
             assert not whole.ok, f"sample {i} fails alone ({singles[i]!r}) but the batch returned"
@@ -340,7 +350,7 @@ def test_property_random_shapes_dtypes_and_layouts(engine, fn, data) -> None:
     assert category(o) == category(want), (o, want)
     if o.ok:
         for u, v in zip(parts(o.value), parts(want.value)):
-            np.testing.assert_array_equal(u, v)
+            equal_for(engine, u, v)
             assert np.asarray(u).dtype == np.float64
     else:
         assert str(o.exc) == str(want.exc)

@@ -299,16 +299,18 @@ def test_batch_matches_single_samples_and_input_types():
     qdd = rng.normal(size=(7, 3)) * 10
     tau = ref.inverse_dynamics(P0, q, qd, qdd, model="distributed")
     assert tau.shape == (7, 3)
+    # numpy's kernels may sum in another order for another shape or layout: equal to rounding
+    def same(a, b):
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-13 * np.max(np.abs(tau)))
+
     for i in range(7):
-        np.testing.assert_array_equal(ref.inverse_dynamics(P0, q[i], qd[i], qdd[i], model="distributed"), tau[i])
+        same(ref.inverse_dynamics(P0, q[i], qd[i], qdd[i], model="distributed"), tau[i])
     # lists, Fortran order, non-contiguous views and float32 are accepted
-    np.testing.assert_array_equal(ref.inverse_dynamics(P0, q.tolist(), qd.tolist(), qdd.tolist(), "distributed"), tau)
-    np.testing.assert_array_equal(
-        ref.inverse_dynamics(P0, np.asfortranarray(q), np.asfortranarray(qd), qdd, "distributed"), tau
-    )
+    same(ref.inverse_dynamics(P0, q.tolist(), qd.tolist(), qdd.tolist(), "distributed"), tau)
+    same(ref.inverse_dynamics(P0, np.asfortranarray(q), np.asfortranarray(qd), qdd, "distributed"), tau)
     big = np.zeros((7, 6))
     big[:, ::2] = q
-    np.testing.assert_array_equal(ref.inverse_dynamics(P0, big[:, ::2], qd, qdd, "distributed"), tau)
+    same(ref.inverse_dynamics(P0, big[:, ::2], qd, qdd, "distributed"), tau)
     tau32 = ref.inverse_dynamics(P0, q.astype(np.float32), qd.astype(np.float32), qdd.astype(np.float32))
     assert tau32.dtype == np.float64
     np.testing.assert_allclose(tau32, ref.inverse_dynamics(P0, q, qd, qdd), rtol=1e-5)
@@ -367,7 +369,7 @@ def test_velocities_and_accelerations_match_finite_differences(case):
     np.testing.assert_allclose(d2(fk, TIMES, 5 * h), xdd, rtol=0, atol=1e-7 * ascale)
     # velocities of (x, ẋ) form, and ẍ linear in q̈ (used by the mass matrix)
     x2, xd2 = ref.forward_kinematics(p, q, qd)
-    np.testing.assert_array_equal(xd2, xd)
+    np.testing.assert_allclose(xd2, xd, rtol=0, atol=1e-13 * np.max(np.abs(xd)))
 
 
 # ==========================================================================================
@@ -419,7 +421,7 @@ def test_static_equilibrium_is_gradient_of_potential(model, case):
     tau = ref.inverse_dynamics(p, q, z, z, model=model)
     dV = jac_fd(lambda qq: ref.potential_energy(p, qq)[:, None], q, 1e-3)[0]
     np.testing.assert_allclose(tau, dV, rtol=0, atol=1e-8 * np.max(np.abs(dV)))
-    np.testing.assert_array_equal(ref.bias_forces(p, q, z, model=model), tau)
+    np.testing.assert_allclose(ref.bias_forces(p, q, z, model=model), tau, rtol=0, atol=1e-13 * np.max(np.abs(tau)))
 
 
 @pytest.mark.parametrize("model", ref.MODELS)
@@ -449,7 +451,7 @@ def test_mass_matrix_batch_and_home_values():
     assert M[0, 0] == pytest.approx(p.m2 / 2 + p.m3 + p.M + p.m4 + p.m5 + p.m6, rel=1e-14)
     q = np.stack([HOME, HOME + [0.02, 0.1, -0.1]])
     Mb = ref.mass_matrix(P0, q, model="distributed")
-    np.testing.assert_array_equal(Mb[1], ref.mass_matrix(P0, q[1], model="distributed"))
+    np.testing.assert_allclose(Mb[1], ref.mass_matrix(P0, q[1], model="distributed"), rtol=0, atol=1e-13 * np.max(Mb))
 
 
 @SETTINGS
@@ -458,9 +460,11 @@ def test_zero_inertias_make_distributed_equal_lumped(case):
     p, q, qd, qdd = case
     p0 = p.replace(I_AC=0.0, I_CE=0.0, I_par=0.0)
     lumped = ref.inverse_dynamics(p0, q, qd, qdd, model="lumped")
-    np.testing.assert_array_equal(ref.inverse_dynamics(p0, q, qd, qdd, model="distributed"), lumped)
-    np.testing.assert_array_equal(ref.inverse_dynamics(p, q, qd, qdd, model="lumped"), lumped)
-    assert ref.kinetic_energy(p0, q, qd, "distributed") == ref.kinetic_energy(p0, q, qd, "lumped")
+    scale = 1e-13 * np.max(np.abs(lumped))
+    np.testing.assert_allclose(ref.inverse_dynamics(p0, q, qd, qdd, model="distributed"), lumped, rtol=0, atol=scale)
+    np.testing.assert_allclose(ref.inverse_dynamics(p, q, qd, qdd, model="lumped"), lumped, rtol=0, atol=scale)
+    energy = ref.kinetic_energy(p0, q, qd, "lumped")
+    assert ref.kinetic_energy(p0, q, qd, "distributed") == pytest.approx(energy, rel=1e-13, abs=1e-300)
 
 
 @SETTINGS
@@ -495,7 +499,8 @@ def test_friction_is_additive_and_dissipative(model, v_eps):
     np.testing.assert_allclose(tau_f, expected, rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(ref.friction(pf, qd), expected, rtol=1e-15, atol=0)
     np.testing.assert_array_equal(ref.friction(pf, np.zeros(3)), 0.0)
-    np.testing.assert_array_equal(ref.mass_matrix(pf, q, model), ref.mass_matrix(P0, q, model))
+    M = ref.mass_matrix(P0, q, model)
+    np.testing.assert_allclose(ref.mass_matrix(pf, q, model), M, rtol=0, atol=1e-13 * np.max(np.abs(M)))
     dissipated = np.sum(expected * qd, axis=1)
     assert np.all(dissipated >= 0)
 
