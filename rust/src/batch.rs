@@ -1,7 +1,7 @@
 //! Batched calls over N samples stored row-major in flat slices (N×3 → 3N values), as numpy
 //! lays out (N, 3) arrays. With the `parallel` feature, large batches are split over all
 //! cores. Samples are computed four or eight at a time through the lane-generic kernels of
-//! [`crate::mechanism`], compiled for the SIMD level chosen at run time ([`crate::simd`]);
+//! [`crate::Mechanism`], compiled for the SIMD level chosen at run time ([`crate::simd`]);
 //! a group with a sample the lanes cannot vouch for goes through the scalar path sample by
 //! sample, which computes it or names its error, so the batched results equal the scalar
 //! calls' exactly, at every level.

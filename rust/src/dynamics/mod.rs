@@ -7,10 +7,10 @@
 //! The distributed model adds its rotational-inertia terms to the same K_q and F_x.
 //!
 //! τ is linear in the standard parameters π ([`crate::params::PI_NAMES`]): each model is
-//! written once, as its basis, the terms of K_q and F_x each with the [`Sum`] of parameters
-//! it carries (the appendix's K1…K6 read term by term), handed to a [`Sink`]. Inverse
+//! written once, as its basis, the terms of K_q and F_x each with the `Sum` of parameters
+//! it carries (the appendix's K1…K6 read term by term), handed to a `Sink`. Inverse
 //! dynamics contracts the basis with π's precomputed sums; the regressor
-//! ([`regressor`]) spreads each term over the columns of its parameters.
+//! (`dynamics::regressor`) spreads each term over the columns of its parameters.
 //!
 //! One file per algorithm; every algorithm is generic over the lane type
 //! ([`crate::lanes::Lane`]) and takes a [`Configuration`] that the caller has checked
@@ -124,7 +124,7 @@ const _: () = {
 };
 
 /// The parameters with what the algorithms precompute from them once (the value of every
-/// [`Sum`] for this π, and the friction law), built when a [`crate::Mechanism`] is made.
+/// `Sum` for this π, and the friction law), built when a [`crate::Mechanism`] is made.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Coefficients {
     params: Params,
