@@ -29,6 +29,7 @@ def _public_callables():
         if isinstance(obj, type):
             yield name, obj
             for attr, member in vars(obj).items():
+                member = getattr(member, "__func__", member)  # a staticmethod's function
                 if not attr.startswith("_") and callable(member):
                     yield f"{name}.{attr}", member
         elif callable(obj):

@@ -164,9 +164,9 @@ RUST_CASES = {
     "adept-x2-2mm": (lambda: paths.adept_cycle((0.0, -0.1525, 0.32), "x2", 0.02, 0.25, 0.002, check=False),
                      lambda: asymbot_rs.Path.adept_cycle((0.0, -0.1525, 0.32), "x2", 0.02, 0.25, 0.002)),
     "adept-sharp": (lambda: paths.adept_cycle(radius=0.0), lambda: asymbot_rs.Path.adept_cycle(radius=0.0)),
-    "corners-4mm": (lambda: paths.polyline(CORNERS, 0.004), lambda: asymbot_rs.Path.polyline(CORNERS, 0.004)),
-    "corners-10mm": (lambda: paths.polyline(CORNERS, 0.01), lambda: asymbot_rs.Path.polyline(CORNERS, 0.01)),
-    "corners-sharp": (lambda: paths.polyline(CORNERS), lambda: asymbot_rs.Path.polyline(CORNERS)),
+    "corners-4mm": (lambda: paths.polyline(CORNERS, 0.004), lambda: asymbot_rs.Path(CORNERS, 0.004)),
+    "corners-10mm": (lambda: paths.polyline(CORNERS, 0.01), lambda: asymbot_rs.Path(CORNERS, 0.01)),
+    "corners-sharp": (lambda: paths.polyline(CORNERS), lambda: asymbot_rs.Path(CORNERS)),
 }
 
 
@@ -239,11 +239,11 @@ def test_the_rust_builders_refuse_what_python_refuses() -> None:
     with pytest.raises(asymbot_rs.AsymbotError, match=r"at\[1\] = NaN is not finite"):
         asymbot_rs.Path.adept_cycle((0.0, math.nan, 0.3))
     with pytest.raises(ParameterError, match="split it into strokes"):
-        asymbot_rs.Path.polyline([[0, 0, 0.3], [0.1, 0, 0.3], [0.0, 0.001, 0.3]], 0.001)
+        asymbot_rs.Path([[0, 0, 0.3], [0.1, 0, 0.3], [0.0, 0.001, 0.3]], 0.001)
     with pytest.raises(ParameterError, match="coincide"):
-        asymbot_rs.Path.polyline([[0, 0, 0.3], [0, 0, 0.3]])
+        asymbot_rs.Path([[0, 0, 0.3], [0, 0, 0.3]])
     with pytest.raises(ParameterError, match="at least 2 waypoints"):
-        asymbot_rs.Path.polyline([[0, 0, 0.3]])
+        asymbot_rs.Path([[0, 0, 0.3]])
     with pytest.raises(ParameterError, match=r"grid must be an integer >= 12 .*got 5"):
         r.grid(5)
     with pytest.raises(ParameterError, match="sample 1: parameter s = NaN must be finite"):

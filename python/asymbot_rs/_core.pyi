@@ -201,11 +201,10 @@ class Path:
     """Task-space path of strokes run from rest to rest: straight segments joined by quintic
     corner blends (asymbot::plan::path; the grid of ``asymbot.paths``)."""
 
+    def __new__(cls, points: _Array, radius: float = 0.0) -> Self: ...
     @staticmethod
-    def adept_cycle(at: _Array | None = None, axis: Literal["x1", "x2"] = "x1", height: float = 0.025,
+    def adept_cycle(at: _Array = (-0.1525, 0.0, 0.32), axis: Literal["x1", "x2"] = "x1", height: float = 0.025,
                     length: float = 0.305, radius: float = 0.01) -> Path: ...
-    @staticmethod
-    def polyline(points: _Array, radius: float = 0.0) -> Path: ...
     @property
     def length(self) -> float: ...
     @property

@@ -12,9 +12,10 @@ use asymbot::nalgebra::Vector3;
 use asymbot::plan::path::{self, Axis, Path, BLEND_SHARE};
 use asymbot::BatchError;
 
-/// A path of strokes, each run from rest to rest: straight segments joined by quintic corner
-/// blends, continuous in x, x′ and x″ (see `asymbot.paths`, whose grid it gives). s runs over
-/// [0, length], stroke k over [starts[k], starts[k] + stroke_lengths[k]].
+/// Path(points, radius=0.0): a path of strokes, each run from rest to rest: straight segments
+/// joined by quintic corner blends, continuous in x, x′ and x″ (see `asymbot.paths`, whose
+/// grid it gives). s runs over [0, length], stroke k over [starts[k], starts[k] +
+/// stroke_lengths[k]]. Built as the polyline through `points` or by `Path.adept_cycle`.
 #[pyclass(name = "Path", module = "asymbot_rs", frozen)]
 pub(crate) struct PyPath {
     inner: Path,
@@ -67,11 +68,11 @@ impl PyPath {
         Ok(PyPath { inner })
     }
 
-    /// polyline(points, radius=0.0) -> Path: through `points` (K, 3) one stroke with corner
+    /// Path(points, radius=0.0): the polyline through `points` (K, 3), one stroke with corner
     /// blends of `radius` (m), or with radius 0 one stroke per segment (a stop at each corner).
-    #[staticmethod]
-    #[pyo3(signature = (points, radius = Real(0.0)))]
-    fn polyline(py: Python<'_>, points: ArrayIn<'_>, radius: Real) -> PyResult<Self> {
+    #[new]
+    #[pyo3(signature = (points, radius = Real(0.0)), text_signature = "(points, radius=0.0)")]
+    fn new(py: Python<'_>, points: ArrayIn<'_>, radius: Real) -> PyResult<Self> {
         let p = self::points("points", &points)?;
         let inner = py.detach(|| path::polyline(&p, radius.0)).map_err(core_err(py))?;
         Ok(PyPath { inner })
@@ -185,7 +186,7 @@ impl PyPath {
     /// planner, evenly spaced within each segment and each blend, the blends getting
     /// `blend_share` of the intervals; s (n,), the stroke of each point (n,), x, x′, x″
     /// (n, 3) and the points of each stroke (a tuple).
-    #[pyo3(signature = (n, blend_share = Real(BLEND_SHARE)))]
+    #[pyo3(signature = (n, blend_share = Real(BLEND_SHARE)), text_signature = "(self, /, n, blend_share=0.5)")]
     fn grid<'py>(&self, py: Python<'py>, n: usize, blend_share: Real) -> PyResult<Bound<'py, PyTuple>> {
         let g = py.detach(|| self.inner.grid(n, blend_share.0)).map_err(core_err(py))?;
         let stroke: Vec<i64> = g.stroke().iter().map(|&k| k as i64).collect();
@@ -205,7 +206,7 @@ impl PyPath {
     /// check_grid(n, blend_share=0.5): raise ParameterError if the grid of `grid(n,
     /// blend_share)` gives a corner blend fewer than 48 intervals, naming the blend and the
     /// smallest grid that would do.
-    #[pyo3(signature = (n, blend_share = Real(BLEND_SHARE)))]
+    #[pyo3(signature = (n, blend_share = Real(BLEND_SHARE)), text_signature = "(self, /, n, blend_share=0.5)")]
     fn check_grid(&self, py: Python<'_>, n: usize, blend_share: Real) -> PyResult<()> {
         py.detach(|| self.inner.grid(n, blend_share.0).and_then(|g| self.inner.check_grid(&g))).map_err(core_err(py))
     }
