@@ -128,8 +128,8 @@ def test_a_bad_value_is_one_line_naming_the_option(argv: list[str], message: str
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["min-effort", "--start", "0.5,0,0.3"], r"the start point \(0\.5, 0, 0\.3\) m: outside the workspace"),
-        (["min-effort", "--goal", "0,0,0.6"], r"the goal point \(0, 0, 0\.6\) m: "),
+        (["min-effort", "--start", "0.5,0,0.3"], r"the start point: x = \(0\.5, 0, 0\.3\): outside the workspace"),
+        (["min-effort", "--goal", "0,0,0.6"], r"the goal point: x = \(0, 0, 0\.6\): "),
         (["excite", "--out", "x.csv", "--duration", "3"],
          r"whole number of periods of 2 s \(the base frequency is 0\.5 Hz\), got 3 s"),
         (["excite", "--out", "x.csv", "--tau-max", "1"],

@@ -54,7 +54,7 @@ BLOCKED = textwrap.dedent(
 def test_asymbot_rs_works_without_the_package() -> None:
     run = subprocess.run([sys.executable, "-c", BLOCKED], capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stdout + run.stderr
-    assert "WorkspaceError: outside the workspace" in run.stdout
+    assert "WorkspaceError: q = (0.29, 0, 0): outside the workspace" in run.stdout
 
 
 def test_the_package_re_exports_the_cores_exceptions() -> None:

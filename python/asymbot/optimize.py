@@ -200,11 +200,11 @@ class _Problem:
 
 
 def _joints(mech: Any, x: np.ndarray, which: str) -> np.ndarray:
-    """q of the end point ``x``; an error names the point."""
+    """q of the end point ``x``; an error says which point (the core's message gives its x)."""
     try:
         return np.asarray(mech.inverse_kinematics(x))
     except AsymbotError as exc:
-        err = type(exc)(f"the {which} point ({', '.join(f'{v:g}' for v in x)}) m: {exc}")
+        err = type(exc)(f"the {which} point: {exc}")
         err.index = None
         raise err from exc
 
