@@ -153,3 +153,27 @@ fn a_planner_reused_on_a_path_allocates_nothing() {
     assert_eq!(allocations() - before, 0);
     assert!(first > 0.0 && again > 0.0);
 }
+
+#[test]
+fn an_mpc_step_and_solve_allocate_nothing() {
+    use asymbot::control::{Mpc, MpcSettings, Reference};
+    let m = Mechanism::new(Params::paper());
+    let h = 20;
+    let mut mpc = Mpc::new(MpcSettings::new(m, Model::Distributed, 1e-3, h, Vector3::new(60.0, 15.0, 15.0))).unwrap();
+    // a reference moving along q1 at 0.1 m/s from the home pose
+    let rq: Vec<f64> = (0..=h + 200).flat_map(|k| [1e-4 * k as f64, 0.8, 0.8]).collect();
+    let rqd: Vec<f64> = (0..=h + 200).flat_map(|_| [0.1, 0.0, 0.0]).collect();
+    let mut s = PlantState::new(&m, Vector3::new(1e-3, 0.8, 0.8), Vector3::zeros()).unwrap();
+    let reference =
+        |k: usize| Reference { q: &rq[3 * k..3 * (k + h + 1)], qd: &rqd[3 * k..3 * (k + h + 1)], tau: None };
+    mpc.solve(&s.q, &s.qd, &reference(0), 100, 1e-10).unwrap();
+    let before = allocations();
+    for k in 0..200 {
+        let tau = mpc.step(&s.q, &s.qd, &reference(k)).unwrap();
+        s = rk4_step(&m, Model::Distributed, &s, &tau, 1e-3).unwrap();
+    }
+    mpc.reset();
+    let sol = mpc.solve(&s.q, &s.qd, &reference(200), 100, 1e-10).unwrap();
+    assert_eq!(allocations() - before, 0);
+    assert!(sol.converged, "{sol:?}");
+}
