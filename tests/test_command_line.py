@@ -64,18 +64,20 @@ def test_every_vector_option_is_a_position_or_a_limit_separated_by_commas() -> N
             assert a.nargs in (None, 0), f"{name} {a.option_strings[0]}: values separated by spaces"
             if name not in OWN_VOCABULARY and "," in str(a.metavar or ""):
                 vectors[f"{name} {a.option_strings[0]}"] = a.type
-    assert len(vectors) == 14, vectors  # torques 2, plan 6, min-effort 3, excite 3
+    assert len(vectors) == 16, vectors  # torques 2, plan 6, min-effort 3, excite 3, mpc 2
     assert set(vectors.values()) == {_common.position, _common.limit}, vectors
     assert vectors["plan --at"] is vectors["min-effort --start"] is vectors["min-effort --goal"] is _common.position
-    assert {vectors[f"{c} --tau-max"] for c in ("min-effort", "torques", "excite", "plan")} == {_common.limit}
+    assert {vectors[f"{c} --tau-max"] for c in ("min-effort", "torques", "excite", "plan", "mpc")} == {_common.limit}
+    assert vectors["mpc --at"] is _common.position
 
 
-@pytest.mark.parametrize("name", ["plan", "min-effort", "torques", "excite"])
+@pytest.mark.parametrize("name", ["plan", "min-effort", "torques", "excite", "mpc"])
 def test_a_value_may_start_with_a_minus(name: str) -> None:
     """argparse takes '-0.1525,0,0.32' for an option unless told otherwise: every vector
     option of every command reads it as written (a limit then refuses it as a limit)."""
     parser = _subcommands()[name]
-    required = {"plan": ["--tau-max", "60"], "min-effort": [], "torques": ["--out", "-"], "excite": ["--out", "x"]}
+    required = {"plan": ["--tau-max", "60"], "min-effort": [], "torques": ["--out", "-"], "excite": ["--out", "x"],
+                "mpc": ["--tau-max", "60"]}
     for a in _options(name):
         flag = a.option_strings[-1]
         if a.type is _common.position:
@@ -309,6 +311,8 @@ MISSING = {
     "animate/ffmpeg": ("ffmpeg", ["animate", "--fps", "1", "--out", "a.mp4"], "install ffmpeg"),
     "validate/pinocchio": ("pinocchio", ["validate", "--samples", "1"], "pip install 'asymbot[validate]'"),
     "validate/mujoco": ("mujoco", ["validate", "--engine", "mujoco"], "pip install 'asymbot[mujoco]'"),
+    "mpc/mujoco": ("mujoco", ["mpc", "--tau-max", "60,15,15", "--plant", "mujoco", "--out", "m"],
+                   "pip install 'asymbot[mujoco]'"),
 }
 
 

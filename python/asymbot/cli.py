@@ -30,6 +30,7 @@ SUBCOMMANDS = (
     "asymbot.commands.design",
     "asymbot.commands.excite",
     "asymbot.commands.identify",
+    "asymbot.commands.mpc",
 )
 
 #: The optional extras of pyproject.toml (``pip install 'asymbot[EXTRA]'``) and the modules

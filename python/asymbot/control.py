@@ -57,6 +57,7 @@ from .types import MODELS, Model
 __all__ = [
     "DEFAULT_OMEGA",
     "Gains",
+    "Mpc",
     "TrackingRun",
     "computed_torque",
     "markdown_table",
@@ -71,6 +72,9 @@ __all__ = [
 #: Default bandwidth of the error dynamics, rad/s (20 Hz).
 DEFAULT_OMEGA = 2.0 * math.pi * 20.0
 HOLDS = ("zoh", "continuous")
+
+#: Model predictive control under the effort limits (``asymbot_rs.Mpc``; docs/mpc.md).
+Mpc = asymbot_rs.Mpc
 
 Reference = Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]
 Accel = Callable[[float, np.ndarray, np.ndarray], np.ndarray]

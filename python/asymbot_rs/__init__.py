@@ -1,6 +1,6 @@
 """The compiled core of asymbot (Rust): ``Mechanism`` with scalar and batched calls, the
-``ComputedTorque`` controller, ``Path`` (task-space paths and their grid for the planner),
-the exceptions, the constants of the core, and the SIMD level of the batched calls
+``ComputedTorque`` and ``Mpc`` controllers, ``Path`` (task-space paths and their grid for the
+planner), the exceptions, the constants of the core, and the SIMD level of the batched calls
 (``simd_level()``, ``simd_levels()``). It stands on its own: nothing here imports the
 ``asymbot`` package."""
 
@@ -13,6 +13,7 @@ from ._core import (
     AsymbotError,
     ComputedTorque,
     Mechanism,
+    Mpc,
     ParameterError,
     Path,
     SingularityError,
@@ -32,6 +33,7 @@ __all__ = [
     "AsymbotError",
     "ComputedTorque",
     "Mechanism",
+    "Mpc",
     "ParameterError",
     "Path",
     "SingularityError",

@@ -12,7 +12,7 @@ use asymbot::control::{self, ComputedTorque, PlantState};
 use asymbot::Model;
 
 /// Gains: one value for every joint, or a (3,) array.
-fn gains(name: &str, g: &Bound<'_, PyAny>) -> PyResult<asymbot::nalgebra::Vector3<f64>> {
+pub(crate) fn gains(name: &str, g: &Bound<'_, PyAny>) -> PyResult<asymbot::nalgebra::Vector3<f64>> {
     let a = g.extract::<ArrayIn<'_>>()?;
     if a.shape().is_empty() {
         let v = a.values()[0];

@@ -14,6 +14,7 @@ mod control;
 mod convert;
 mod derivatives;
 mod mechanism;
+mod mpc;
 mod params;
 mod path;
 mod pickle;
@@ -63,6 +64,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<mechanism::PyMechanism>()?;
     m.add_class::<control::PyComputedTorque>()?;
     m.add_class::<path::PyPath>()?;
+    m.add_class::<mpc::PyMpc>()?;
+    m.add_class::<mpc::PyMpcSolution>()?;
     m.add_function(wrap_pyfunction!(params::complete_params, m)?)?;
     m.add_function(wrap_pyfunction!(simd::simd_level, m)?)?;
     m.add_function(wrap_pyfunction!(simd::simd_levels, m)?)?;

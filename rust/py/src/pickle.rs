@@ -10,6 +10,7 @@ use pyo3::types::PyTuple;
 
 use super::control::PyComputedTorque;
 use super::mechanism::PyMechanism;
+use super::mpc::PyMpc;
 use asymbot::Mechanism;
 
 /// A hash of the values, equal for values that compare equal (−0.0 and 0.0 alike).
@@ -23,6 +24,14 @@ fn hash_values(values: impl IntoIterator<Item = f64>) -> u64 {
 
 fn mechanism_values(m: &Mechanism) -> impl Iterator<Item = f64> {
     m.params().raw().fields().map(|(_, v)| v).into_iter().chain([m.singular_tol()])
+}
+
+/// A mass model as a number, for the hashes.
+fn model_value(model: asymbot::Model) -> f64 {
+    match model {
+        asymbot::Model::Lumped => 0.0,
+        asymbot::Model::Distributed => 1.0,
+    }
 }
 
 #[pymethods]
@@ -63,10 +72,36 @@ impl PyComputedTorque {
 
     fn __hash__(&self) -> u64 {
         let c = &self.inner;
-        let model = match c.model {
-            asymbot::Model::Lumped => 0.0,
-            asymbot::Model::Distributed => 1.0,
-        };
-        hash_values(mechanism_values(&c.mechanism).chain([model]).chain(c.kp.iter().chain(c.kd.iter()).copied()))
+        hash_values(
+            mechanism_values(&c.mechanism).chain([model_value(c.model)]).chain(c.kp.iter().chain(c.kd.iter()).copied()),
+        )
+    }
+}
+
+#[pymethods]
+impl PyMpc {
+    /// (Mpc, (Mechanism(params, singular_tol), model, dt, horizon, tau_max, q_weight,
+    /// qd_weight, tau_weight, step_iterations)): the settings, not the warm start.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let s = self.inner.settings();
+        let mechanism = Bound::new(py, PyMechanism { inner: s.mechanism })?;
+        let [t, w, wd, wt]: [[f64; 3]; 4] = [s.tau_max, s.q_weight, s.qd_weight, s.tau_weight].map(Into::into);
+        let args = (mechanism, s.model.name(), s.dt, s.horizon, t, w, wd, wt, s.step_iterations).into_pyobject(py)?;
+        PyTuple::new(py, [py.get_type::<PyMpc>().into_any(), args.into_any()])
+    }
+
+    /// Equal settings (the warm start is not compared).
+    fn __eq__(&self, other: PyRef<'_, PyMpc>) -> bool {
+        self.inner.settings() == other.inner.settings()
+    }
+
+    fn __hash__(&self) -> u64 {
+        let s = self.inner.settings();
+        let vectors = [s.tau_max, s.q_weight, s.qd_weight, s.tau_weight];
+        hash_values(
+            mechanism_values(&s.mechanism)
+                .chain([model_value(s.model), s.dt, s.horizon as f64, s.step_iterations as f64])
+                .chain(vectors.into_iter().flat_map(|v| <[f64; 3]>::from(v))),
+        )
     }
 }
