@@ -1,8 +1,10 @@
 """Python-side benchmarks: per-sample cost of the compiled core (inverse dynamics and its
 derivatives), the numpy reference and Pinocchio (RNEA and its derivatives on the cut tree), as a
-table of medians and ratios measured in one run.
+table of medians and ratios measured in one run; then the model predictive controller (docs/mpc.md):
+``Mpc.step`` at horizon 20 on the closed loop of ``asymbot mpc``, ``Mpc.solve`` against the horizon,
+and scipy's SLSQP on the same problem fed with ``Mpc.cost`` and ``Mpc.gradient``.
 
-    python benches/bench_python.py [--quick]
+    python benches/bench_python.py [--quick] [--mpc]   (--mpc: the controller's tables only)
 
 Figures are medians over repeats (the machine is shared: quote ratios, not absolutes).
 """
@@ -11,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import platform
 import subprocess
@@ -109,6 +112,63 @@ def identification(rep: int) -> list[tuple[str, float]]:
             ("batched regressor, distributed, N = 1e5 (per sample)", t_y)]
 
 
+def mpc_tables(rep: int) -> None:
+    """Print the controller's tables: the step times of the closed loop (0.1 kg unknown, 1 kHz,
+    horizon 20, every step of the cycle), and per horizon the median time of a cold ``solve`` to
+    tol = 1e-10 and of SLSQP (ftol 1e-12, the bounds as box constraints, from the same cold start)
+    from states 1 mm and 5 mrad off the plan at four samples, with J reached relative to the MPC's."""
+    from asymbot import mpc, plan
+    from asymbot.paths import adept_cycle
+
+    steps = np.concatenate([mpc.closed_loop(omegas=(60.0,)).mpc.step_us for _ in range(rep)])
+    print("| Mpc.step from Python, horizon 20, closed loop of asymbot mpc | p50 | p99 | max |")
+    print("|---|---|---|---|")
+    print(f"| {steps.size} steps | {np.percentile(steps, 50):.1f} us | {np.percentile(steps, 99):.1f} us "
+          f"| {steps.max():.1f} us |")
+    try:
+        from scipy.optimize import minimize
+    except ImportError:  # the optimize extra
+        minimize = None
+    m = asymbot.Mechanism()
+    tau_max = np.array([60.0, 15.0, 15.0])
+    p = plan.time_optimal(m, adept_cycle(mech=m), 0.9 * tau_max)
+    ref = p.states(np.arange(int(p.duration / 1e-3) + 102) * 1e-3)
+    print()
+    print("| horizon | Mpc.solve (median) | iterations | SLSQP (median) | SLSQP iterations | SLSQP J / Mpc J - 1 |")
+    print("|---|---|---|---|---|---|")
+    for h in (10, 20, 50, 100):
+        c = asymbot_rs.Mpc(m, horizon=h, tau_max=tau_max)
+        rows = []
+        for k in (50, 150, 250, 350):
+            args = (ref.q[k] + [1e-3, 5e-3, -5e-3], ref.qd[k], ref.q[k:k + h + 1], ref.qd[k:k + h + 1],
+                    ref.tau[k:k + h])
+            sol = c.solve(*args)
+            t_solve = median_time(lambda: c.solve(*args), 1, rep)
+            if minimize is None:
+                rows.append((t_solve, sol.iterations, float("nan"), float("nan"), float("nan")))
+                continue
+            q, qd, rq, rqd, rt = args
+            start = np.clip(rt, -tau_max, tau_max).ravel()
+
+            def cost(u: np.ndarray) -> float:
+                try:
+                    return c.cost(q, qd, u.reshape(-1, 3), rq, rqd, rt)
+                except asymbot.AsymbotError:  # a trial whose states leave the workspace: rejected
+                    return math.inf
+
+            def slsqp():
+                return minimize(cost, start, jac=lambda u: c.gradient(q, qd, u.reshape(-1, 3), rq, rqd, rt).ravel(),
+                                method="SLSQP", bounds=list(zip(-np.tile(tau_max, h), np.tile(tau_max, h))),
+                                options={"ftol": 1e-12, "maxiter": 500})
+
+            r = slsqp()
+            t_slsqp = median_time(slsqp, 1, max(1, rep // 3))
+            rows.append((t_solve, sol.iterations, t_slsqp, r.nit, r.fun / sol.cost - 1.0))
+        a = np.array(rows)
+        print(f"| {h} | {np.median(a[:, 0]) * 1e6:,.0f} us | {np.median(a[:, 1]):.0f} | "
+              f"{np.median(a[:, 2]) * 1e3:,.1f} ms | {np.median(a[:, 3]):.0f} | {np.median(a[:, 4]):.1e} |")
+
+
 def in_child(args: list[str], threads: int | None = None) -> str:
     env = dict(os.environ)
     if threads is not None:
@@ -120,6 +180,7 @@ def in_child(args: list[str], threads: int | None = None) -> str:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer repeats, no N = 1e7 memory run")
+    ap.add_argument("--mpc", action="store_true", help="the model predictive controller's tables only")
     ap.add_argument("--child", nargs="+", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.child:
@@ -131,6 +192,10 @@ def main() -> None:
         return
 
     rep = 3 if args.quick else 7
+    if args.mpc:
+        print(f"machine: {machine()}; asymbot_rs {asymbot_rs.__version__}")
+        mpc_tables(rep)
+        return
     m = asymbot.Mechanism()
     p = m.params
     rows: list[tuple[str, float]] = []
@@ -283,6 +348,8 @@ def main() -> None:
         print(f"| N = 1e7: peak RSS growth during the call / output size | {mem['growth'] / mem['output_bytes']:.2f} "
               f"({mem['growth'] / 2**20:.0f} MiB for a {mem['output_bytes'] / 2**20:.0f} MiB output; inputs "
               f"{mem['inputs_bytes'] / 2**20:.0f} MiB) |")
+    print()
+    mpc_tables(rep)
 
 
 if __name__ == "__main__":

@@ -125,6 +125,7 @@ fn rk4_step_derivatives_match_central_differences() {
             }
         }
     }
+    eprintln!("RK4 step derivatives against central differences: worst relative difference {worst:e}");
     assert!(worst < 1e-7, "worst relative difference {worst:e}");
 }
 
@@ -166,6 +167,7 @@ fn the_exact_gradient_matches_central_differences() {
         let diff = grad.iter().zip(&fd).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
         worst = worst.max(diff / fd.iter().map(|v| v * v).sum::<f64>().sqrt());
     }
+    eprintln!("gradient of J against central differences: worst relative difference {worst:e}");
     assert!(worst < 1e-6, "worst relative difference {worst:e}");
 }
 

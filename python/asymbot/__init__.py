@@ -12,10 +12,11 @@ derivatives of the dynamics and the minimum-effort moves in ``docs/derivatives.m
 MuJoCo, Pinocchio and ROS (``asymbot.export``) and in motion (``asymbot.animation``) in
 ``docs/export.md``, the design exploration (``asymbot.design``) in ``docs/design.md``, the
 identification of a real robot's masses, inertias and friction (``asymbot.identify``, which
-needs scipy: import it explicitly) in ``docs/identification.md``, the trajectory files that
-every command writes and reads (``asymbot.trajectory_csv``) in ``docs/file-formats.md``, and the
-core in a C or C++ controller (the C library, the C++ header) or a ``no_std`` Rust crate in
-``docs/embedding.md``.
+needs scipy: import it explicitly) in ``docs/identification.md``, model predictive control under
+the effort limits (``asymbot.control.Mpc``, the study ``asymbot.mpc``) in ``docs/mpc.md``, the
+trajectory files that every command writes and reads (``asymbot.trajectory_csv``) in
+``docs/file-formats.md``, and the core in a C or C++ controller (the C library, the C++ header)
+or a ``no_std`` Rust crate in ``docs/embedding.md``.
 """
 
 # the submodules that import neither matplotlib nor pinocchio at import time
@@ -25,6 +26,7 @@ from . import (
     design,
     export,
     limits,
+    mpc,
     optimize,
     paper,
     paths,
@@ -46,6 +48,7 @@ __all__ = [
     "design",
     "export",
     "limits",
+    "mpc",
     "optimize",
     "paper",
     "paths",

@@ -48,7 +48,7 @@ pub const DEFAULT_TAU_WEIGHT: [f64; 3] = [1.0, 1.0, 1.0];
 pub const DEFAULT_STEP_ITERATIONS: usize = 1;
 /// The stopping rule of [`Mpc::step`] (and the default of [`Mpc::solve`]'s `tol`).
 pub const DEFAULT_TOL: f64 = 1e-10;
-/// The longest horizon [`Mpc::new`] accepts (about 2.5 kB of work arrays a step).
+/// The longest horizon [`Mpc::new`] accepts (about 2.2 kB of work arrays a step).
 pub const MAX_HORIZON: usize = 100_000;
 
 /// The step lengths the line search tries, in order.
