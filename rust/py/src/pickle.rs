@@ -101,7 +101,7 @@ impl PyMpc {
         hash_values(
             mechanism_values(&s.mechanism)
                 .chain([model_value(s.model), s.dt, s.horizon as f64, s.step_iterations as f64])
-                .chain(vectors.into_iter().flat_map(|v| <[f64; 3]>::from(v))),
+                .chain(vectors.into_iter().flat_map(<[f64; 3]>::from)),
         )
     }
 }
