@@ -54,8 +54,8 @@ fn free_fall_conserves_energy_without_friction() {
     assert!((s.q - q0).norm() < 1e-12 && s.qd.norm() < 1e-11, "held pose drifted: {:?}", s);
 }
 
-/// The reference is checked before the loop: a desired q outside the workspace (the issue's
-/// q1 = 0.29 m used to command τ1 = 5953 N) or at a singularity is refused, naming its sample.
+/// The reference is checked before the loop: a desired q outside the workspace (q1 = 0.29 m,
+/// which would command τ1 = 5953 N) or at a singularity is refused, naming its sample.
 #[test]
 fn tracking_refuses_an_unreachable_or_singular_reference() {
     let m = Mechanism::new(Params::paper());

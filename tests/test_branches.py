@@ -1,6 +1,6 @@
 """Elbow branches and assembly modes: mech.branches(q) and the branch= of the inverse
-kinematics, whose round trips hold on every branch (q = (0, -1.2, -1.2) used to come back as
-(0, 0.133, 0.133) without a word)."""
+kinematics, whose round trips hold on every branch (q = (0, -1.2, -1.2), both elbows in,
+comes back as itself with branch="in", and as the home branch's (0, 0.133, 0.133) without it)."""
 
 from __future__ import annotations
 

@@ -155,7 +155,7 @@ def test_cycle_time_is_the_planners(task) -> None:
 
 
 def test_cycle_time_metric_plugs_in_when_the_planner_exists(task, monkeypatch) -> None:
-    """With a stand-in for asymbot.plan/paths (issue 14), the metric runs once per Adept cycle
+    """With a stand-in for asymbot.plan/paths, the metric runs once per Adept cycle
     with the task's limits and the distributed model, and the planner's refusal marks a design."""
     import sys
     import types

@@ -39,7 +39,7 @@ def _window(ref, k: int, h: int = H):
 
 
 def _rollout_cost(mech, q, qd, tau, q_ref, qd_ref, tau_ref, w, wd, wt, dt) -> float:
-    """J of the issue's formula, with RK4 written here on mech.forward_dynamics."""
+    """J of docs/mpc.md's formula, with RK4 written here on mech.forward_dynamics."""
     j = 0.0
     for k in range(len(tau)):
         j += np.sum(w * (q - q_ref[k]) ** 2 + wd * (qd - qd_ref[k]) ** 2 + wt * (tau[k] - tau_ref[k]) ** 2)

@@ -1,6 +1,6 @@
 """asymbot.plan: time-optimal motion on the Adept cycle under the actuators' limits.
 
-Verification as issue 14 asks: the efforts recomputed by the model at the sampled states stay
+Verification: the efforts recomputed by the model at the sampled states stay
 within the limits; the distributed plant, driven by the planned efforts and a light PD,
 follows the path; the time is within 0.5 % of a brute-force reference on a 10 times finer
 grid and at most 0.9 of the best stop-at-each-corner plan; toppra agrees on the same problem.

@@ -1,4 +1,4 @@
-"""Cross-validation of the closed-form inverse dynamics against Pinocchio (issue 4).
+"""Cross-validation of the closed-form inverse dynamics against Pinocchio.
 
 Pinocchio (PyPI ``pin``) is installed in CI, so these tests run there; ``importorskip`` is only
 a guard for local environments without it.
