@@ -16,7 +16,7 @@ def _wrapped(a: np.ndarray) -> np.ndarray:
     return (a + np.pi) % (2 * np.pi) - np.pi
 
 
-def test_the_issue_case() -> None:
+def test_both_elbows_in_round_trip_on_their_branch() -> None:
     mech = asymbot.Mechanism()
     q = np.array([0.0, -1.2, -1.2])
     x = mech.forward_kinematics(q)
