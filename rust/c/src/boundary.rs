@@ -8,6 +8,7 @@ use std::fmt::{self, Write};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
 
+use asymbot::error::{Input, Place};
 use asymbot::nalgebra::{Matrix3, Vector3};
 use asymbot::params::FIELD_NAMES;
 use asymbot::{BatchError, Error, ErrorCode, Mechanism, Model, OnError};
@@ -335,7 +336,12 @@ pub(crate) unsafe fn scalar<'a, T: 'a, O: Outputs<K>, const NI: usize, const K: 
         if let Some((name, _)) = outputs.iter().find(|(_, p)| p.is_null()) {
             return Err(Refusal::Null(name));
         }
-        let out = f(this, args)?;
+        // a refusal of the core names the call's first input, as the Python scalar calls do
+        let first = inputs.first().zip(args.first()).map(|((name, _), v)| Input::new(name, v));
+        let out = f(this, args).map_err(|r| match r {
+            Refusal::Core(e) => Refusal::Core(e.at(Place { input: first, ..Place::default() })),
+            other => other,
+        })?;
         unsafe { out.put(outputs.map(|(_, p)| p)) };
         Ok(())
     })
