@@ -1,5 +1,5 @@
 //! Criterion benchmarks of the model predictive controller on the closed loop of
-//! docs/mpc.md: the time-optimal Adept cycle of `tests/data/adept_cycle.json` planned at 90 %
+//! docs/mpc.md: the time-optimal Adept cycle of `tests/support/adept.rs` planned at 90 %
 //! of the limits (60 N, 15 N·m, 15 N·m) for the nominal robot, sampled at 1 kHz, tracked on
 //! the distributed plant carrying 0.1 kg the controller does not know. `step` is one control
 //! period of that loop at horizon 20 (and the percentiles of every step of whole cycles,
