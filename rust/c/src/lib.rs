@@ -4,10 +4,10 @@
 //! one). `include/asymbot.hpp` is a header-only C++17 layer over these calls; docs/embedding.md
 //! says how to build, link and call them.
 //!
-//! Each function is a thin line over the core: a scalar call is [`boundary::scalar`] (check
+//! Each function is a thin line over the core: a scalar call is `boundary::scalar` (check
 //! the pointers, read the inputs, call the core's method, write the outputs), a batched call
-//! [`boundary::batch`] (check the buffers, call the core's batch). Every entry catches panics
-//! ([`boundary::status`]): nothing unwinds into C, and a caught panic is the status
+//! `boundary::batch` (check the buffers, call the core's batch). Every entry catches panics
+//! (`boundary::status`): nothing unwinds into C, and a caught panic is the status
 //! `ASYMBOT_STATUS_INTERNAL_ERROR`.
 //!
 //! Statuses are the numbers of [`asymbot::ErrorCode`] (0 = ok), the table that Python's
@@ -18,7 +18,7 @@
 //! Real-time: after `asymbot_mechanism_new`, no call allocates, locks or makes a system
 //! call, refusals included. The SIMD level of the batched calls is read (from `ASYMBOT_SIMD`
 //! or the CPU) when the mechanism is built and fixed in it, and its batches run on the
-//! calling thread unless the caller asks for threads ([`mechanism::asymbot_mechanism_with_threads`]).
+//! calling thread unless the caller asks for threads (`asymbot_mechanism_with_threads`).
 //!
 //! # Safety
 //! The contract of every function, stated once here: a pointer argument is NULL (refused
