@@ -122,6 +122,9 @@ fn solve(c: &mut Criterion) {
                 total
             })
         });
+        if iterations.is_empty() {
+            continue; // filtered out on the command line: nothing was solved
+        }
         let converged = iterations.iter().filter(|(_, c)| *c).count();
         let mean = iterations.iter().map(|(i, _)| *i as f64).sum::<f64>() / iterations.len() as f64;
         eprintln!(
