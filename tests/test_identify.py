@@ -1,6 +1,6 @@
 """Identification: the regressor against the numpy reference, the base parameters against the
 regrouping rules of docs/identification.md, the worked experiment (excitation, a perturbed
-robot, noise and encoder quantisation, the fit, the prediction of simulation 2), the README's
+robot, noise and encoder quantisation, the fit, the prediction of simulation 2), the Python tour's
 experiment through the command line, the physical bounds and the bad logs, each named by its
 cause."""
 
@@ -385,12 +385,12 @@ def test_identify_command_names_bad_logs(experiment, tmp_path, capsys) -> None:
 
 
 # --------------------------------------------------------------------------------------------
-# the README's experiment: one verdict with and without --out, physical estimates, bad logs
+# the experiment of docs/python.md: one verdict with and without --out, physical estimates, bad logs
 
 
 @pytest.fixture(scope="module")
 def readme():
-    """The README's experiment: a one-start excitation, the robot p.replace(m3=0.5, fv1=2.0,
+    """The experiment of docs/python.md: a one-start excitation, the robot p.replace(m3=0.5, fv1=2.0,
     fc2=0.05) (Table 1 has no friction: fv2, fv3, fc1, fc3 are 0), τ from the distributed
     model."""
     p = asymbot.Params.paper()
@@ -503,7 +503,7 @@ def test_bad_logs_are_named_by_cause_with_and_without_out(readme, tmp_path, caps
 
 
 def test_a_short_log_is_physical_or_refused(readme, tmp_path, capsys) -> None:
-    """Prefixes of the README's log with encoder quantisation and 1 % torque noise: each either
+    """Prefixes of the Python tour's log with encoder quantisation and 1 % torque noise: each either
     refused as too short or identified with every standard parameter >= 0 (the fit without
     bounds gives negative friction for the robot's absent friction from 2 s on: refused as a
     result)."""

@@ -5,6 +5,8 @@ The compiled core is ``asymbot_rs``; this package adds parameters, the pure-nump
 ``asymbot.plan``), minimum-effort moves (``asymbot.optimize``), validation, plots and the
 ``asymbot`` command.
 
+The API call by call is in ``docs/python.md``, the command line in ``docs/command-line.md``,
+the Rust crate in ``docs/rust.md``, the errors and error codes in ``docs/errors.md``.
 The conventions (frame, units, working mode, Table 1) are in ``docs/conventions.md``, the
 paper's misprints and what asymbot uses instead in ``docs/errata.md``, the timings in
 ``docs/performance.md``, the time-optimal planner in ``docs/planning.md``, the exact

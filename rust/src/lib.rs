@@ -38,10 +38,15 @@ pub mod plan;
 pub mod simd;
 pub mod trig;
 
-/// The Rust example of README.md, compiled and run as a doctest.
+/// The Rust examples of README.md, compiled and run as doctests.
 #[cfg(doctest)]
 #[doc = include_str!("../../README.md")]
 pub struct ReadmeDoctests;
+
+/// The Rust examples of docs/rust.md, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../../docs/rust.md")]
+pub struct RustDocsDoctests;
 
 pub use batch::OnError;
 pub use dynamics::{Model, ParseModelError};

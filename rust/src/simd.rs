@@ -114,7 +114,7 @@ impl std::error::Error for Unavailable {}
 /// the clock of everything running beside it. Ice Lake and later, and AMD Zen 4 and later,
 /// have VBMI2 and lose little or no clock. On this project's Xeon (Sapphire Rapids class)
 /// `avx512` is the fastest level for every batched call, in inverse dynamics 0.7–0.93 × the
-/// time of `avx2` (docs/performance.md, "Fewer instructions a sample, and `avx512` the default"). `ASYMBOT_SIMD` or
+/// time of `avx2` (docs/performance.md, "Batched kernels"). `ASYMBOT_SIMD` or
 /// [`crate::Mechanism::with_simd_level`] selects another.
 pub fn best() -> Level {
     if detect::avx512_light() {
