@@ -2,6 +2,8 @@
 //! constant over the step: the one integrator of the control layer (the simulated plant, the
 //! MPC's prediction), its exact derivatives through the four stages, and the open-loop plant.
 
+use core::ops::{Add, Mul};
+
 use nalgebra::{Matrix3, Matrix6, SMatrix, Vector3};
 
 use super::check_dt;
@@ -22,13 +24,17 @@ const fn stage_factors(dt: f64) -> [f64; 3] {
 /// One classical RK4 step of length `dt` from (q, q̇) of q̈ = a(q, q̇), and of a quantity y
 /// integrated alongside, ẏ = v(q, q̇): `f(i, q_i, q̇_i)` gives (a, v) at stage i (0..4) and
 /// may record the stage's point. Returns (q, q̇) at the step's end and the increment of y.
+/// `V` is a 3-vector, or several side by side (a 3 × L matrix, one column a sample: the same
+/// operations column by column).
 #[inline]
-pub(crate) fn integrate<F>(q: &Vector3<f64>, qd: &Vector3<f64>, dt: f64, mut f: F) -> Result<[Vector3<f64>; 3], Error>
+pub(crate) fn integrate<V, F>(q: &V, qd: &V, dt: f64, mut f: F) -> Result<[V; 3], Error>
 where
-    F: FnMut(usize, &Vector3<f64>, &Vector3<f64>) -> Result<(Vector3<f64>, Vector3<f64>), Error>,
+    V: Copy + Add<Output = V> + Mul<f64, Output = V>,
+    F: FnMut(usize, &V, &V) -> Result<(V, V), Error>,
 {
+    let (q, qd) = (*q, *qd);
     let c = stage_factors(dt);
-    let (a1, v1) = f(0, q, qd)?;
+    let (a1, v1) = f(0, &q, &qd)?;
     let (q2, qd2) = (q + qd * c[0], qd + a1 * c[0]);
     let (a2, v2) = f(1, &q2, &qd2)?;
     let (q3, qd3) = (q + qd2 * c[1], qd + a2 * c[1]);
