@@ -19,7 +19,8 @@ import numpy as np
 import pytest
 
 import asymbot
-from asymbot import reference as ref
+from asymbot.reference.dynamics import tau_virtual_work
+from asymbot.reference.kinematics import configuration_pose, motion_rates
 
 MODELS = ("lumped", "distributed")
 H_CS = 1e-30  # complex step
@@ -62,24 +63,24 @@ def random_states(rng: np.random.Generator, m: asymbot.Mechanism, n: int) -> tup
 
 
 def ref_tau(p: asymbot.Params, model: str, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
-    pose = ref._configuration(p, q, False)
-    return ref._tau(p, pose, ref._motion(p, pose, qd, qdd), model)
+    pose = configuration_pose(p, q, False)
+    return tau_virtual_work(p, pose, motion_rates(p, pose, qd, qdd), model)
 
 
 def ref_qdd(p: asymbot.Params, model: str, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> np.ndarray:
     """q̈ = M⁻¹(τ − h), M column by column from τ(q, 0, e_j) without gravity."""
-    pose = ref._configuration(p, q, False)
+    pose = configuration_pose(p, q, False)
     z, p0 = np.zeros_like(q), p.replace(g=0.0)
-    mm = np.stack([ref._tau(p0, pose, ref._motion(p0, pose, z, np.broadcast_to(e, q.shape).astype(q.dtype)), model)
-                   for e in np.eye(3)], axis=-1)
-    h = ref._tau(p, pose, ref._motion(p, pose, qd, z), model)
+    unit = [np.broadcast_to(e, q.shape).astype(q.dtype) for e in np.eye(3)]
+    mm = np.stack([tau_virtual_work(p0, pose, motion_rates(p0, pose, z, e), model) for e in unit], axis=-1)
+    h = tau_virtual_work(p, pose, motion_rates(p, pose, qd, z), model)
     return np.linalg.solve(mm, (tau - h)[..., None])[..., 0]
 
 
 def ref_motion(p: asymbot.Params, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
     """(x, ẋ, ẍ) side by side, (N, 9)."""
-    pose = ref._configuration(p, q, False)
-    mo = ref._motion(p, pose, qd, qdd)
+    pose = configuration_pose(p, q, False)
+    mo = motion_rates(p, pose, qd, qdd)
     return np.hstack([pose.x, mo.xd, mo.xdd])
 
 

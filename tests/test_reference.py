@@ -21,6 +21,10 @@ from hypothesis import strategies as st
 from asymbot import reference as ref
 from asymbot.errors import AsymbotError, ParameterError, SingularityError, WorkspaceError
 from asymbot.params import Params
+from asymbot.reference.appendix import appendix_tau
+from asymbot.reference.checks import states
+from asymbot.reference.dynamics import lumped_bodies
+from asymbot.reference.kinematics import configuration_pose, motion_rates
 
 P0 = Params.paper()
 HOME = np.array(ref.HOME_Q)
@@ -668,7 +672,7 @@ def test_appendix_corrected_equals_bodywise(case):
     """The appendix f1–f3 with errata 2–5 fixed equals the body-wise virtual work to round-off."""
     p, q, qd, qdd = case
     tau = ref.inverse_dynamics(p, q, qd, qdd, model="lumped")
-    np.testing.assert_allclose(ref._appendix(p, q, qd, qdd), tau, rtol=0, atol=1e-12 * np.max(np.abs(tau)))
+    np.testing.assert_allclose(appendix_tau(p, q, qd, qdd), tau, rtol=0, atol=1e-12 * np.max(np.abs(tau)))
 
 
 def test_literal_appendix_breaks_energy_balance():
@@ -678,7 +682,7 @@ def test_literal_appendix_breaks_energy_balance():
     literal = energy_balance_error(
         P0, tr, times, tau_fn=lambda q, qd, qdd: ref.inverse_dynamics_appendix_literal(P0, q, qd, qdd)
     )
-    corrected = energy_balance_error(P0, tr, times, tau_fn=lambda q, qd, qdd: ref._appendix(P0, q, qd, qdd))
+    corrected = energy_balance_error(P0, tr, times, tau_fn=lambda q, qd, qdd: appendix_tau(P0, q, qd, qdd))
     assert corrected < 1e-9
     assert literal > 1e-1  # measured: 2.3 (τ2, τ3 off by up to 122 %, 117 % of their peaks)
     q, qd, qdd = tr(times)
@@ -697,14 +701,14 @@ def test_appendix_each_erratum_is_needed(fix):
     q, qd, qdd = tr(times)
     lagrange = lagrange_torques(P0, tr, times)
     scale = np.max(np.abs(lagrange), axis=0)
-    good = ref._appendix(P0, q, qd, qdd)
+    good = appendix_tau(P0, q, qd, qdd)
     assert np.all(np.max(np.abs(good - lagrange), axis=0) / scale < 1e-8)
-    bad = ref._appendix(P0, q, qd, qdd, fixes=ref.APPENDIX_FIXES - {fix})
+    bad = appendix_tau(P0, q, qd, qdd, fixes=ref.APPENDIX_FIXES - {fix})
     err = np.max(np.abs(bad - lagrange), axis=0) / scale
     component = {"K1": 0, "f2": 1, "K3": 1, "Jq33": 2}[fix]
     assert err[component] > 5e-3
     fixes = ref.APPENDIX_FIXES - {fix}
-    assert energy_balance_error(P0, tr, times, tau_fn=lambda a, b, c: ref._appendix(P0, a, b, c, fixes)) > 1e-3
+    assert energy_balance_error(P0, tr, times, tau_fn=lambda a, b, c: appendix_tau(P0, a, b, c, fixes)) > 1e-3
 
 
 def test_simulation_1_is_blind_to_errata_4_and_5():
@@ -713,21 +717,21 @@ def test_simulation_1_is_blind_to_errata_4_and_5():
     tr, duration = paper_simulation(1)
     times = np.linspace(0.0, duration, 51)
     q, qd, qdd = tr(times)
-    good = ref._appendix(P0, q, qd, qdd)
+    good = appendix_tau(P0, q, qd, qdd)
     for fix in ("f2", "K3"):
-        np.testing.assert_allclose(ref._appendix(P0, q, qd, qdd, ref.APPENDIX_FIXES - {fix}), good, atol=1e-12)
+        np.testing.assert_allclose(appendix_tau(P0, q, qd, qdd, ref.APPENDIX_FIXES - {fix}), good, atol=1e-12)
 
 
 def _eq4_printed(p, q, qd, qdd, positions=False, two_m5=False):
     """Eq. 4 body by body, optionally as printed: positions instead of accelerations in the
     inertia terms (erratum 1) and/or 2·m5 in the parallelogram's inertia term with m5 in its
     gravity term (erratum 1b)."""
-    q2d, _ = ref._states("q", q)
-    pose = ref._configuration(p, q2d, False)
-    mo = ref._motion(p, pose, ref._states("qd", qd)[0], ref._states("qdd", qdd)[0])
+    q2d, _ = states("q", q)
+    pose = configuration_pose(p, q2d, False)
+    mo = motion_rates(p, pose, states("qd", qd)[0], states("qdd", qdd)[0])
     g = p.g * np.array([0.0, 0.0, 1.0])
     tau = np.zeros_like(q2d)
-    for name, m, pos, J, _, acc in ref._lumped_bodies(p, pose, mo):
+    for name, m, pos, J, _, acc in lumped_bodies(p, pose, mo):
         inertia = pos if positions else acc
         m_in = 2 * m if (two_m5 and name == "parallelogram") else m
         tau += np.einsum("nji,nj->ni", J, m_in * inertia - m * g)

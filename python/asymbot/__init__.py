@@ -1,9 +1,25 @@
 """asymbot: kinematics and inverse dynamics of the 2RSS+PPaP asymmetric parallel robot.
 
-The compiled core is ``asymbot_rs``; this package adds parameters, the pure-numpy reference
-(``asymbot.reference``), trajectories, time-optimal planning (``asymbot.paths``,
-``asymbot.plan``), minimum-effort moves (``asymbot.optimize``), validation, plots and the
-``asymbot`` command.
+The compiled core is ``asymbot_rs``; this package is built in layers, each sub-package importing
+only those above it in this list:
+
+* :mod:`asymbot.robot` -- the parameters (``Params``), the core built from them (``Mechanism``),
+  the cut tree for multibody tools, the model names and the errors;
+* :mod:`asymbot.motion` -- the paper's simulations, trajectories, trajectory files;
+* :mod:`asymbot.planning` -- actuator limits, paths, time-optimal plans, minimum-effort moves;
+* :mod:`asymbot.controllers` -- computed-torque tracking and model predictive control;
+* :mod:`asymbot.analysis` -- workspace and singularity maps, cross-validation against Pinocchio;
+* the applications :mod:`asymbot.identify` (masses, inertias and friction of a real robot; needs
+  scipy: import it explicitly), :mod:`asymbot.design` (design exploration) and
+  :mod:`asymbot.export` (MJCF, URDF);
+* :mod:`asymbot.reports` -- figures, the animation, the reproduction of the paper's results;
+* :mod:`asymbot.commands` and :mod:`asymbot.cli` -- the ``asymbot`` command.
+
+The pure-numpy reference :mod:`asymbot.reference` is the independent test oracle: nothing in the
+package imports it. The paths the documentation gives at the top of the package (``asymbot.plan``,
+``asymbot.paths``, ``asymbot.trajectories``, ``asymbot.params``, ...) import the module of
+their layer itself (``asymbot.plan is asymbot.planning.plan``; the table is in
+``asymbot/_aliases.py``).
 
 The conventions (frame, units, working mode, Table 1) are in ``docs/conventions.md``, the
 paper's misprints and what asymbot uses instead in ``docs/errata.md``, the timings in
@@ -11,16 +27,17 @@ paper's misprints and what asymbot uses instead in ``docs/errata.md``, the timin
 derivatives of the dynamics and the minimum-effort moves in ``docs/derivatives.md``, the robot for
 MuJoCo, Pinocchio and ROS (``asymbot.export``) and in motion (``asymbot.animation``) in
 ``docs/export.md``, the design exploration (``asymbot.design``) in ``docs/design.md``, the
-identification of a real robot's masses, inertias and friction (``asymbot.identify``, which
-needs scipy: import it explicitly) in ``docs/identification.md``, model predictive control under
-the effort limits (``asymbot.control.Mpc``, the study ``asymbot.mpc``) in ``docs/mpc.md``, the
-trajectory files that every command writes and reads (``asymbot.trajectory_csv``) in
-``docs/file-formats.md``, and the core in a C or C++ controller (the C library, the C++ header)
-or a ``no_std`` Rust crate in ``docs/embedding.md``.
+identification of a real robot's masses, inertias and friction (``asymbot.identify``) in
+``docs/identification.md``, model predictive control under the effort limits (``asymbot.mpc``) in
+``docs/mpc.md``, the trajectory files that every command writes and reads
+(``asymbot.trajectory_csv``) in ``docs/file-formats.md``, and the core in a C or C++ controller
+(the C library, the C++ header) or a ``no_std`` Rust crate in ``docs/embedding.md``.
 """
 
-# the submodules that import neither matplotlib nor pinocchio at import time
+# the submodules that import neither matplotlib nor pinocchio at import time (``_aliases`` first:
+# it makes their documented paths importable)
 from . import (
+    _aliases,  # noqa: F401 (imported for its effect)
     animation,
     control,
     design,
@@ -31,15 +48,14 @@ from . import (
     paper,
     paths,
     plan,
-    reference,
     trajectories,
     trajectory_csv,
     validate,
     workspace,
 )
-from .errors import AsymbotError, ParameterError, SingularityError, WorkspaceError
-from .mechanism import Mechanism
-from .params import Params
+from .robot.errors import AsymbotError, ParameterError, SingularityError, WorkspaceError
+from .robot.mechanism import Mechanism
+from .robot.params import Params
 
 __all__ = [
     "AsymbotError",
@@ -53,7 +69,6 @@ __all__ = [
     "paper",
     "paths",
     "plan",
-    "reference",
     "trajectories",
     "trajectory_csv",
     "validate",

@@ -51,7 +51,7 @@ TRACEBACK_VARIABLE = "ASYMBOT_TRACEBACK"
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from .commands._common import Parser
+    from .commands import Parser
 
     parser = Parser(
         prog="asymbot",
@@ -86,7 +86,7 @@ def _one_line(text: str) -> str:
 
 def _failure(command: str, exc: Exception) -> tuple[int, str]:
     """The exit status and the line of a command's failure."""
-    from .commands._common import CommandError
+    from .commands import CommandError
 
     missing = missing_extra(command, exc)
     if missing is not None:

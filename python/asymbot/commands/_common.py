@@ -9,8 +9,8 @@ import math
 import re
 from collections.abc import Callable, Iterator
 
-from ..errors import ParameterError
-from ..params import Params
+from ..robot.errors import ParameterError
+from ..robot.params import Params
 
 
 class CommandError(Exception):
@@ -137,7 +137,7 @@ def count(least: int, odd: bool = False) -> Callable[[str], int]:
 def read_trajectory(path: str, mech):
     """The samples of the trajectory file ``path`` (:func:`asymbot.trajectory_csv.parse`)
     and their checked joint-space trajectory for ``mech``."""
-    from ..trajectory_csv import parse
+    from ..motion.trajectory_csv import parse
 
     with fails_as(f"cannot read {path}"):
         samples = parse(path)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..types import MODELS
+from ..robot.types import MODELS
 from ._common import positive
 
 
@@ -37,7 +37,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .. import animation
+    from ..reports import animation
     from ._common import CommandError, fails_as, load_params
 
     params = load_params(args.params)

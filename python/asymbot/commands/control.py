@@ -9,7 +9,7 @@ import math
 import os
 import sys
 
-from ..types import MODELS
+from ..robot.types import MODELS
 from ._common import count, positive
 
 
@@ -60,7 +60,7 @@ def _reference(path: str, mech, rate: float | None):
     instant whose step is nearest 1/``rate`` (the file's median step without a rate)."""
     import numpy as np
 
-    from ..trajectories import off_grid, resample
+    from ..motion.trajectories import off_grid, resample
     from ._common import read_trajectory
 
     samples, traj = read_trajectory(path, mech)
@@ -81,7 +81,7 @@ def _reference(path: str, mech, rate: float | None):
 
 def _write_runs(out: str, runs, mech) -> list[str]:
     """Each run's plant motion as a trajectory file in ``out``; the paths."""
-    from ..trajectory_csv import write
+    from ..motion.trajectory_csv import write
 
     paths = []
     for r in runs:
@@ -93,8 +93,8 @@ def _write_runs(out: str, runs, mech) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .. import control
-    from ..mechanism import Mechanism
+    from ..controllers import computed_torque
+    from ..robot.mechanism import Mechanism
     from ._common import CommandError, fails_as, load_params
 
     mech = Mechanism(load_params(args.params))
@@ -106,7 +106,7 @@ def run(args: argparse.Namespace) -> int:
         sims: tuple = (_reference(args.trajectory, mech, args.rate),)
     else:
         sims = (1, 2) if args.sim in (None, "all") else (int(args.sim),)
-    runs = control.tracking_runs(
+    runs = computed_torque.tracking_runs(
         mech.params, sims, 1000.0 if args.rate is None else args.rate, holds=holds, omega=args.omega,
         plant_model=args.plant, substeps=args.substeps,
     )
@@ -116,7 +116,7 @@ def run(args: argparse.Namespace) -> int:
         with fails_as(f"cannot write to {args.out}"):
             os.makedirs(args.out, exist_ok=True)
             figure = os.path.join(args.out, "tracking.png")
-            control.plot_tracking(runs, figure)
+            computed_torque.plot_tracking(runs, figure)
             files = _write_runs(args.out, runs, mech)
             with open(os.path.join(args.out, "tracking.json"), "w", encoding="utf-8") as fh:
                 json.dump({"rows": rows, "runs": files}, fh, indent=2)
@@ -124,7 +124,7 @@ def run(args: argparse.Namespace) -> int:
         json.dump({"rows": rows, "figure": figure, "runs": files}, sys.stdout, indent=2)
         sys.stdout.write("\n")
     else:
-        print(control.markdown_table(rows))
+        print(computed_torque.markdown_table(rows))
         if figure:
             print(f"\nfigure: {figure}\nruns: {', '.join(files)}")
     return 0

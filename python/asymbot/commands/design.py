@@ -112,7 +112,7 @@ def run(args: argparse.Namespace) -> int:
             _print(args, summary)
             print(f"asymbot design: error: {exc} (the table is in {table})", file=sys.stderr)
             return 2
-        from ..plots import save
+        from ..reports.plots import save
 
         ref = evaluate(task.reference(), task)
         save(result.plot_pareto(x, y, reference=ref), os.path.join(args.out, "pareto.png"))

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..limits import ExcitationLimits
+from ..planning.limits import ExcitationLimits
 from ._common import count, limit, option_text, positive
 
 
@@ -45,8 +45,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..identify import excitation
-    from ..mechanism import Mechanism
-    from ..trajectory_csv import write
+    from ..motion.trajectory_csv import write
+    from ..robot.mechanism import Mechanism
     from ._common import fails_as, load_params
 
     mech = Mechanism(load_params(args.params))

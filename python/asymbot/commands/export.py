@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 import os
 
-from ..types import MODELS
+from ..robot.types import MODELS
 
 #: The format a file name's extension implies.
 SUFFIXES = {".xml": "mjcf", ".mjcf": "mjcf", ".urdf": "urdf"}

@@ -7,7 +7,7 @@ import argparse
 import json
 import os
 
-from ..types import MODELS
+from ..robot.types import MODELS
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -50,11 +50,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..errors import AsymbotError
-    from ..identify import fit
-    from ..identify._files import read_log, write_params, write_report
-    from ..mechanism import Mechanism
-    from ..params import Params
+    from ..identify import fit, read_log, write_params, write_report
+    from ..robot.errors import AsymbotError
+    from ..robot.mechanism import Mechanism
+    from ..robot.params import Params
     from ._common import fails_as, load_params
 
     params = load_params(args.params) or Params.paper()

@@ -9,8 +9,8 @@ import json
 import os
 import sys
 
-from ..trajectories import DEFAULT_PICK, DEFAULT_PLACE
-from ..types import MODELS
+from ..motion.trajectories import DEFAULT_PICK, DEFAULT_PLACE
+from ..robot.types import MODELS
 from ._common import count, limit, option_text, position, positive
 
 #: The command's default effort limits (N, N·m, N·m): below the peaks of the straight-line
@@ -62,8 +62,8 @@ def tables(exact, fd) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .. import optimize
-    from ..mechanism import Mechanism
+    from ..planning import optimize
+    from ..robot.mechanism import Mechanism
     from ._common import fails_as, load_params
 
     mech = Mechanism(load_params(args.params))

@@ -10,12 +10,12 @@ import math
 import os
 import sys
 
-from ..types import MODELS
+from ..robot.types import MODELS
 from ._common import count, limit, position, positive
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    from ..mpc import OMEGAS, PLANTS
+    from ..controllers.mpc import OMEGAS, PLANTS
 
     parser = subparsers.add_parser(
         "mpc",
@@ -59,8 +59,8 @@ def _file(name: str) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .. import mpc
-    from ..trajectory_csv import write
+    from ..controllers import mpc
+    from ..motion.trajectory_csv import write
     from ._common import CommandError, fails_as, load_params
 
     if not all(math.isfinite(t) for t in args.tau_max):

@@ -21,7 +21,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..params import Params
+    from ..robot.params import Params
     from ._common import fails_as, load_params
 
     params = load_params(args.params) or Params.paper()

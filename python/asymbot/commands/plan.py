@@ -11,7 +11,7 @@ import time
 
 import numpy as np
 
-from ..types import MODELS
+from ..robot.types import MODELS
 from ._common import count, limit, position, positive
 
 
@@ -57,7 +57,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..mechanism import Mechanism
+    from ..robot.mechanism import Mechanism
     from ._common import CommandError, load_params, refuse
 
     if args.map:
@@ -78,7 +78,7 @@ def _limits(args: argparse.Namespace) -> dict:
 
 
 def _plan(args: argparse.Namespace, mech) -> int:
-    from .. import paths, plan
+    from ..planning import paths, plan
     from ._common import fails_as
 
     path = paths.adept_cycle(args.at, args.axis, args.height, args.length, args.radius, mech=mech)
@@ -127,9 +127,9 @@ def _plan(args: argparse.Namespace, mech) -> int:
 
 
 def _write(out: str, result, samples) -> list[str]:
-    from .. import plan_figures
-    from ..plots import save
-    from ..trajectory_csv import write
+    from ..motion.trajectory_csv import write
+    from ..reports import plan_figures
+    from ..reports.plots import save
 
     os.makedirs(out, exist_ok=True)
     csv = os.path.join(out, "plan.csv")
@@ -146,8 +146,9 @@ def _write(out: str, result, samples) -> list[str]:
 
 
 def _map(args: argparse.Namespace, mech) -> int:
-    from .. import paths, plan, plan_figures
-    from ..plots import save
+    from ..planning import paths, plan
+    from ..reports import plan_figures
+    from ..reports.plots import save
     from ._common import fails_as
 
     size = 41 if args.map_size is None else args.map_size

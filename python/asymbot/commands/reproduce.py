@@ -25,7 +25,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..reproduce import reproduce
+    from ..reports.reproduce import reproduce
     from ._common import fails_as, load_params, refuse
 
     if args.no_plots:

@@ -7,8 +7,8 @@ import argparse
 import math
 import sys
 
-from ..trajectory_csv import HEADER
-from ..types import MODELS
+from ..motion.trajectory_csv import HEADER
+from ..robot.types import MODELS
 from ._common import limit, positive
 
 __all__ = ["HEADER", "register", "run"]
@@ -42,10 +42,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .. import limits
-    from ..mechanism import Mechanism
-    from ..paper import simulation
-    from ..trajectory_csv import write
+    from ..motion.paper import simulation
+    from ..motion.trajectory_csv import write
+    from ..planning import limits
+    from ..robot.mechanism import Mechanism
     from ._common import fails_as, load_params, read_trajectory, refuse
 
     params = load_params(args.params)

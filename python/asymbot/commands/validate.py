@@ -41,8 +41,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .. import validate
-    from ..types import MODELS
+    from ..analysis import validate
+    from ..robot.types import MODELS
     from ._common import refuse
 
     if args.engine == "mujoco":
@@ -68,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
 def run_mujoco(args: argparse.Namespace) -> int:
     """``--engine mujoco``: :func:`asymbot.export.mujoco_check.run` for both mass models."""
     from ..export import mujoco_check
-    from ..types import MODELS
+    from ..robot.types import MODELS
 
     results = {m: mujoco_check.run(model=m) for m in MODELS}
     ok = all(r.ok for r in results.values())

@@ -88,7 +88,8 @@ def worked_example(out: str | None = None, n_map: int = 4000, n_opt: int = 1500,
         "saving": compare(best, ref),
     }
     if out is not None:
-        from ..plots import design_workspaces, save
+        from ..reports.plots import save
+        from .figures import design_workspaces
 
         survey.write(os.path.join(out, f"designs.{table}"))
         opt.write_best(os.path.join(out, "best.toml"))

@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from ..params import Params
+from ..robot.params import Params
 from .metrics import evaluate_params
 from .task import Task
 
@@ -174,7 +174,7 @@ class LocalExecutor:
         ``jobs`` is consumed as workers free up."""
         if not self._slots:
             for key, chunk in jobs:
-                yield key, _evaluate(chunk, task)
+                yield key, evaluate_chunk(chunk, task)
             return
         source: Iterator[Job] | None = iter(jobs)
         queue: collections.deque[Job] = collections.deque()  # chunks to evaluate again, first
@@ -230,7 +230,7 @@ class LocalExecutor:
             queue.appendleft((key, chunk))
 
 
-def _evaluate(chunk: Chunk, task: Task) -> Columns | BaseException:
+def evaluate_chunk(chunk: Chunk, task: Task) -> Columns | BaseException:
     try:
         return evaluate_params(chunk, task)
     except Exception as exc:  # the chunk's own failure: reported after the others

@@ -28,10 +28,10 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ParameterError
-from ..limits import ACTUATORS
-from ..mechanism import Mechanism
-from ..params import FIELD_DOCS, Params
+from ..planning.limits import ACTUATORS
+from ..robot.errors import ParameterError
+from ..robot.mechanism import Mechanism
+from ..robot.params import FIELD_DOCS, Params
 from .task import VARIABLES, Task
 
 __all__ = [
@@ -269,7 +269,7 @@ def cycle_time_metrics(mechs: Sequence[Mechanism], task: Task) -> dict[str, np.n
     planned on its own) under ``tau_max`` (and ``qd_max`` where finite), distributed model,
     the task's margins; NaN where the planner refuses the design (a path outside the workspace
     or the margin, limits that cannot hold the robot)."""
-    from .. import paths, plan
+    from ..planning import paths, plan
 
     qd_max = task.qd_max if all(math.isfinite(v) for v in task.qd_max) else None
     cycles = [  # the geometric paths, shared by the designs; each plan checks them against its design

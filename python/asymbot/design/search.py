@@ -24,8 +24,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..params import Params
-from .execute import DEFAULT_TIMEOUT, EvaluationError, Interrupted, WorkerLost, _evaluate, distributed, executor
+from ..robot.params import Params
+from .execute import DEFAULT_TIMEOUT, EvaluationError, Interrupted, WorkerLost, distributed, evaluate_chunk, executor
 from .metrics import CONSTRAINTS, assemble, evaluate_params, merge
 from .store import RunDir, RunDirError, atomic_write, manifest
 from .task import Task
@@ -322,7 +322,7 @@ class _Sweep:
             line = f"designs {offset + a}-{offset + b - 1}: {why}"
             if not isinstance(exc, WorkerLost):
                 for row, p in zip(a + np.flatnonzero(ok), good):
-                    if isinstance(_evaluate([p], self.task), BaseException):
+                    if isinstance(evaluate_chunk([p], self.task), BaseException):
                         design = ", ".join(f"{k} = {float(v)!r}" for k, v in zip(self.task.names, values[row]))
                         line += f"; the first design that fails alone: design {offset + row} ({design})"
                         break
@@ -531,7 +531,7 @@ class Result:
         """Every design (grey: infeasible, blue: feasible) and the Pareto front of :meth:`pareto`
         in the plane of ``x`` and ``y``; ``reference`` (an :func:`~asymbot.design.evaluate` dict,
         e.g. Table 1's) is marked."""
-        from ..plots import design_pareto
+        from .figures import design_pareto
 
         return design_pareto(self.table, self.pareto(x, y, sense), x, y, reference)
 

@@ -23,9 +23,9 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ParameterError
-from ..params import Params
-from ..trajectories import JointTrajectory, Segment, TaskTrajectory, Tolerances, chain, pick_and_place
+from ..motion.trajectories import JointTrajectory, Segment, TaskTrajectory, Tolerances, chain, pick_and_place
+from ..robot.errors import ParameterError
+from ..robot.params import Params
 
 __all__ = [
     "VARIABLES",

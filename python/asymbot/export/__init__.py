@@ -18,8 +18,8 @@ from __future__ import annotations
 
 import os
 
-from ..params import Params
-from ..types import Model
+from ..robot.params import Params
+from ..robot.types import Model
 from .mujoco_model import HOME, mjcf, mujoco_qpos
 from .urdf_model import closures, joint_positions, load_urdf, urdf
 

@@ -32,10 +32,10 @@ from typing import Any
 
 import numpy as np
 
-from ..mechanism import Mechanism
-from ..params import Params
-from ..trajectories import joint_point_to_point, quintic
-from ..types import Model
+from ..motion.trajectories import joint_point_to_point, quintic
+from ..robot.mechanism import Mechanism
+from ..robot.params import Params
+from ..robot.types import Model
 from .mujoco_model import HOME, TIMESTEP, mjcf
 
 #: The move of the tracking check: from home to this q (m, rad, rad) in :data:`DURATION` s.

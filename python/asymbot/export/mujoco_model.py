@@ -30,9 +30,9 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from .. import multibody as mb
-from ..params import Params
-from ..types import Model, check_model
+from ..robot import multibody
+from ..robot.params import Params
+from ..robot.types import Model, check_model
 
 #: The home pose q = (q1 m, q2 rad, q3 rad) of the ``home`` keyframe and of qpos0.
 HOME = (0.0, math.pi / 4, math.pi / 4)
@@ -58,7 +58,7 @@ BAR_RADIUS = 0.008
 JOINT_RADIUS = 0.014
 
 
-def joint_name(j: mb.Joint) -> str:
+def joint_name(j: multibody.Joint) -> str:
     """The exported name of a joint: ``q1``, ``q2``, ``q3`` for the actuated ones, the tree's
     name otherwise."""
     return j.name if j.actuated is None else f"q{j.actuated + 1}"
@@ -85,12 +85,14 @@ def _quat(R: np.ndarray) -> np.ndarray:
     return -out if out[0] < 0 else out
 
 
-def _num(v: float) -> str:
+def num(v: float) -> str:
+    """``v`` as an XML attribute: the shortest repr that reads back exactly, "0" for zero."""
     return repr(float(v)) if v != 0.0 else "0"
 
 
-def _vec(v: Iterable[float]) -> str:
-    return " ".join(_num(c) for c in v)
+def vec(v: Iterable[float]) -> str:
+    """``v`` as an XML attribute: its components by :func:`num`, space-separated."""
+    return " ".join(num(c) for c in v)
 
 
 def _positive(inertia: np.ndarray) -> np.ndarray:
@@ -101,8 +103,8 @@ def _positive(inertia: np.ndarray) -> np.ndarray:
     return (V * np.maximum(w, MIN_INERTIA)) @ V.T
 
 
-def _home(p: Params) -> dict[str, mb.Coordinate]:
-    return mb.joint_coordinates(p, HOME)
+def _home(p: Params) -> dict[str, multibody.Coordinate]:
+    return multibody.joint_coordinates(p, HOME)
 
 
 def mujoco_qpos(params: Params | None = None, q=HOME) -> np.ndarray:
@@ -113,13 +115,13 @@ def mujoco_qpos(params: Params | None = None, q=HOME) -> np.ndarray:
     qa = np.asarray(q, dtype=float)
     if qa.shape[-1:] != (3,) or qa.ndim > 2:
         raise ValueError(f"q must have shape (3,) or (N, 3), got {qa.shape}")
-    tree, home = mb.cut_tree(p), _home(p)
-    from ..mechanism import Mechanism
+    tree, home = multibody.cut_tree(p), _home(p)
+    from ..robot.mechanism import Mechanism
 
     x = np.atleast_2d(Mechanism(p).forward_kinematics(np.atleast_2d(qa)))
     rows = []
     for qi, xi in zip(np.atleast_2d(qa), x):
-        c = mb.joint_coordinates(p, qi, xi)
+        c = multibody.joint_coordinates(p, qi, xi)
         row: list[float] = []
         for j in tree.joints:
             if j.kind == "spherical":
@@ -150,14 +152,16 @@ class _Writer:
         self.lines.append("  " * self.depth + f"<!-- {text} -->")
 
 
-def _parallelogram_equality(tree: mb.CutTree, home: dict[str, mb.Coordinate]) -> tuple[str, str, float, float]:
+def _parallelogram_equality(
+    tree: multibody.CutTree, home: dict[str, multibody.Coordinate]
+) -> tuple[str, str, float, float]:
     """(joint1, joint2, a0, a1) of the joint equality that holds the orientation closure:
     the frame's rotation about the closure axis is the signed sum of the two hinge angles on
     its path from the world, and MuJoCo's joint equality is joint1 − ref1 = a0 + a1 (joint2 −
     ref2)."""
     (closure,) = tree.orientations
     frame = next(f for f in tree.frames if f.name == closure.frame)
-    path: list[mb.Joint] = []
+    path: list[multibody.Joint] = []
     name: str | None = frame.joint
     while name is not None:
         j = tree.joint(name)
@@ -183,9 +187,9 @@ def mjcf(params: Params | None = None, model: Model = "distributed", timestep: f
     if not (math.isfinite(timestep) and timestep > 0):
         raise ValueError(f"timestep must be finite and > 0, got {timestep}")
     p = Params.coerce(params)
-    tree = mb.cut_tree(p)
+    tree = multibody.cut_tree(p)
     home = _home(p)
-    from ..mechanism import Mechanism
+    from ..robot.mechanism import Mechanism
 
     hold = Mechanism(p).gravity_forces(np.array(HOME), model=model)
     w = _Writer()
@@ -196,13 +200,13 @@ def mjcf(params: Params | None = None, model: Model = "distributed", timestep: f
     )
     w.tag("compiler", angle="radian", inertiafromgeom="false", autolimits="true")
     w.tag(
-        "option", close=False, timestep=_num(timestep), gravity=_vec(tree.gravity), integrator="RK4",
+        "option", close=False, timestep=num(timestep), gravity=vec(tree.gravity), integrator="RK4",
         solver="Newton", iterations="50", tolerance="1e-12",
     )
     w.tag("flag", energy="enable")
     w.end("option")
     w.tag("default", close=False)
-    w.tag("equality", solref=_vec((2 * timestep, SOLREF[1])), solimp=_vec(SOLIMP))
+    w.tag("equality", solref=vec((2 * timestep, SOLREF[1])), solimp=vec(SOLIMP))
     w.tag("joint", limited="false", damping="0", armature="0")
     w.tag("geom", contype="0", conaffinity="0", group="1")
     w.tag("site", size="0.004", group="3")
@@ -214,45 +218,45 @@ def mjcf(params: Params | None = None, model: Model = "distributed", timestep: f
     w.tag("worldbody", close=False)
     w.tag("light", name="top", pos="0 0 -1.5", dir="0 0 1", directional="true")
     # looking at the robot from +x1 with x3 (down) pointing down the image
-    w.tag("camera", name="front", pos=_vec((1.4, 0.0, 0.2)), xyaxes=_vec((0, -1, 0, 0, 0, -1)))
+    w.tag("camera", name="front", pos=vec((1.4, 0.0, 0.2)), xyaxes=vec((0, -1, 0, 0, 0, -1)))
     w.comment("the fixed base (welded to the world): the line through A and B, the slider's rail along x1")
     w.tag("body", close=False, name="base")
     # a welded body's inertia does not enter MuJoCo's dynamics; other MJCF readers (Pinocchio's)
     # want every body to have one
-    w.tag("inertial", pos="0 0 0", mass=_num(MIN_INERTIA), diaginertia=_vec([MIN_INERTIA] * 3))
+    w.tag("inertial", pos="0 0 0", mass=num(MIN_INERTIA), diaginertia=vec([MIN_INERTIA] * 3))
     A, B = (np.asarray(tree.joint(n).placement) for n in ("A", "B"))
     rail = np.asarray(tree.joint("H").placement)
-    w.tag("geom", name="base_line", type="capsule", size=_num(BAR_RADIUS), fromto=_vec((*A, *B)), rgba="0.5 0.5 0.5 1")
+    w.tag("geom", name="base_line", type="capsule", size=num(BAR_RADIUS), fromto=vec((*A, *B)), rgba="0.5 0.5 0.5 1")
     w.tag(
-        "geom", name="rail", type="capsule", size=_num(BAR_RADIUS / 2),
-        fromto=_vec((*(rail - [p.a2, 0, 0]), *(rail + [p.a2, 0, 0]))), rgba="0.5 0.5 0.5 1",
+        "geom", name="rail", type="capsule", size=num(BAR_RADIUS / 2),
+        fromto=vec((*(rail - [p.a2, 0, 0]), *(rail + [p.a2, 0, 0]))), rgba="0.5 0.5 0.5 1",
     )
     children = {j.name: [c for c in tree.joints if c.parent == j.name] for j in tree.joints}
     frames = {j.name: [f for f in tree.frames if f.joint == j.name] for j in tree.joints}
 
-    def body(j: mb.Joint) -> None:
+    def body(j: multibody.Joint) -> None:
         c = home[j.name]
         pos = np.asarray(j.placement, dtype=float)
         quat = None
         if j.kind == "revolute":
-            quat = _quat(mb.rotation(j.axis, float(c)))  # type: ignore[arg-type]
+            quat = _quat(multibody.rotation(j.axis, float(c)))  # type: ignore[arg-type]
         elif j.kind == "prismatic":
             pos = pos + float(c) * np.asarray(j.axis)  # type: ignore[arg-type]
         else:
             quat = _quat(np.asarray(c))
         b = tree.body(j.name)
         name = b.name if b else j.name
-        w.tag("body", close=False, name=name, pos=_vec(pos), quat=None if quat is None else _vec(quat))
+        w.tag("body", close=False, name=name, pos=vec(pos), quat=None if quat is None else vec(quat))
         kind = {"revolute": "hinge", "prismatic": "slide", "spherical": "ball"}[j.kind]
         w.tag(
-            "joint", name=joint_name(j), type=kind, axis=None if j.axis is None else _vec(j.axis),
-            ref=None if j.kind == "spherical" else _num(float(c)),  # type: ignore[arg-type]
+            "joint", name=joint_name(j), type=kind, axis=None if j.axis is None else vec(j.axis),
+            ref=None if j.kind == "spherical" else num(float(c)),  # type: ignore[arg-type]
         )
         if b is not None:
             i = b.inertia(model)
             I = _positive(np.asarray(i.inertia, dtype=float))
             full = (I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2])
-            w.tag("inertial", pos=_vec(i.com), mass=_num(i.mass), fullinertia=_vec(full))
+            w.tag("inertial", pos=vec(i.com), mass=num(i.mass), fullinertia=vec(full))
         # what to draw: a capsule to every child joint and every frame (the platform's in red), a
         # sphere at the joint, and for a slide on a moving body its rod, as long as at home
         ends = [np.asarray(k.placement, dtype=float) for k in children[j.name]]
@@ -260,13 +264,13 @@ def mjcf(params: Params | None = None, model: Model = "distributed", timestep: f
         colour = "0.7 0.13 0.13 1" if j.name == tree.platform else "0.2 0.4 0.8 1"
         for e in ends:
             if np.linalg.norm(e) > 1e-12:
-                w.tag("geom", type="capsule", size=_num(BAR_RADIUS), fromto=_vec((0, 0, 0, *e)), rgba=colour)
+                w.tag("geom", type="capsule", size=num(BAR_RADIUS), fromto=vec((0, 0, 0, *e)), rgba=colour)
         if j.kind == "prismatic" and j.parent is not None:
             rod = -float(c) * np.asarray(j.axis)  # type: ignore[arg-type]
-            w.tag("geom", type="capsule", size=_num(BAR_RADIUS / 2), fromto=_vec((0, 0, 0, *rod)), rgba="0.5 0.5 0.5 1")
-        w.tag("geom", type="sphere", size=_num(JOINT_RADIUS), rgba="0.9 0.6 0.1 1")
+            w.tag("geom", type="capsule", size=num(BAR_RADIUS / 2), fromto=vec((0, 0, 0, *rod)), rgba="0.5 0.5 0.5 1")
+        w.tag("geom", type="sphere", size=num(JOINT_RADIUS), rgba="0.9 0.6 0.1 1")
         for f in frames[j.name]:
-            w.tag("site", name=f.name, pos=_vec(f.placement))
+            w.tag("site", name=f.name, pos=vec(f.placement))
         for k in children[j.name]:
             body(k)
         w.end("body")
@@ -280,7 +284,7 @@ def mjcf(params: Params | None = None, model: Model = "distributed", timestep: f
     for cl in tree.points:
         w.tag("connect", name=cl.name, site1=cl.a, site2=cl.b)
     j1, j2, a0, a1 = _parallelogram_equality(tree, home)
-    w.tag("joint", name=tree.orientations[0].name, joint1=j1, joint2=j2, polycoef=_vec((a0, a1, 0, 0, 0)))
+    w.tag("joint", name=tree.orientations[0].name, joint1=j1, joint2=j2, polycoef=vec((a0, a1, 0, 0, 0)))
     w.end("equality")
     w.tag("actuator", close=False)
     for name in tree.actuated:
@@ -289,12 +293,12 @@ def mjcf(params: Params | None = None, model: Model = "distributed", timestep: f
     w.end("actuator")
     w.tag("keyframe", close=False)
     w.comment("q = (0, pi/4, pi/4) at rest; ctrl: the torques that hold it still against gravity")
-    w.tag("key", name="home", qpos=_vec(mujoco_qpos(p, HOME)), qvel=_vec(np.zeros(tree_nv(tree))), ctrl=_vec(hold))
+    w.tag("key", name="home", qpos=vec(mujoco_qpos(p, HOME)), qvel=vec(np.zeros(tree_nv(tree))), ctrl=vec(hold))
     w.end("keyframe")
     w.end("mujoco")
     return "\n".join(w.lines) + "\n"
 
 
-def tree_nv(tree: mb.CutTree) -> int:
+def tree_nv(tree: multibody.CutTree) -> int:
     """Degrees of freedom of the open tree (3 per spherical joint, 1 per other joint)."""
     return sum(3 if j.kind == "spherical" else 1 for j in tree.joints)

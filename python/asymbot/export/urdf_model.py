@@ -35,10 +35,10 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from .. import multibody as mb
-from ..params import Params
-from ..types import Model, check_model
-from .mujoco_model import BAR_RADIUS, JOINT_RADIUS, _num, _vec, joint_name
+from ..robot import multibody
+from ..robot.params import Params
+from ..robot.types import Model, check_model
+from .mujoco_model import BAR_RADIUS, JOINT_RADIUS, joint_name, num, vec
 
 #: Name of the URDF's root link (the fixed base; the world frame of the conventions).
 BASE = "base"
@@ -49,8 +49,8 @@ UNLIMITED = 1e6
 CARDAN = (("rx", (1.0, 0.0, 0.0)), ("ry", (0.0, 1.0, 0.0)), ("rz", (0.0, 0.0, 1.0)))
 
 
-def _tree(p: Params) -> mb.CutTree:
-    return mb.cut_tree(p).with_point_closures()
+def _tree(p: Params) -> multibody.CutTree:
+    return multibody.cut_tree(p).with_point_closures()
 
 
 def cardan_angles(R: np.ndarray) -> tuple[float, float, float]:
@@ -61,7 +61,7 @@ def cardan_angles(R: np.ndarray) -> tuple[float, float, float]:
     return a, b, c
 
 
-def _link(j: mb.Joint, tree: mb.CutTree) -> str:
+def _link(j: multibody.Joint, tree: multibody.CutTree) -> str:
     """The URDF link moved by joint ``j``: its body's name, or the joint's for a massless one."""
     b = tree.body(j.name)
     return b.name if b is not None else f"{j.name}_link"
@@ -72,7 +72,7 @@ def joint_positions(params: Params | None = None, q=(0.0, math.pi / 4, math.pi /
     (3,): what a ``sensor_msgs/JointState`` of the robot holds."""
     p = Params.coerce(params)
     tree = _tree(p)
-    c = mb.joint_coordinates(p, q)
+    c = multibody.joint_coordinates(p, q)
     out: dict[str, float] = {}
     for j in tree.joints:
         if j.kind == "spherical":
@@ -94,7 +94,7 @@ def _rpy(R: np.ndarray) -> tuple[float, float, float]:
 def _cylinder(end: np.ndarray) -> tuple[np.ndarray, tuple[float, float, float], float]:
     """Origin, rpy and length of a URDF cylinder (along its z) from 0 to ``end``."""
     length = float(np.linalg.norm(end))
-    R = mb.smallest_rotation(np.array([0.0, 0.0, 1.0]), end / length)
+    R = multibody.smallest_rotation(np.array([0.0, 0.0, 1.0]), end / length)
     return end / 2, _rpy(R), length
 
 
@@ -115,14 +115,14 @@ def urdf(params: Params | None = None, model: Model = "distributed") -> str:
         for e in ends:
             if np.linalg.norm(e) > 1e-12:
                 o, rpy, length = _cylinder(e)
-                w(f"    <visual><origin {attrs(xyz=_vec(o), rpy=_vec(rpy))}/>"
-                  f"<geometry><cylinder {attrs(radius=_num(BAR_RADIUS), length=_num(length))}/></geometry>"
+                w(f"    <visual><origin {attrs(xyz=vec(o), rpy=vec(rpy))}/>"
+                  f"<geometry><cylinder {attrs(radius=num(BAR_RADIUS), length=num(length))}/></geometry>"
                   f"<material {attrs(name=material)}/></visual>")
         if joint_sphere:
-            w(f'    <visual><geometry><sphere {attrs(radius=_num(JOINT_RADIUS))}/></geometry>'
+            w(f'    <visual><geometry><sphere {attrs(radius=num(JOINT_RADIUS))}/></geometry>'
               '<material name="joint"/></visual>')
 
-    def link(name: str, body: mb.Body | None, ends: list[np.ndarray], joint_sphere: bool) -> None:
+    def link(name: str, body: multibody.Body | None, ends: list[np.ndarray], joint_sphere: bool) -> None:
         if body is None and not ends and not joint_sphere:
             w(f"  <link {attrs(name=name)}/>")
             return
@@ -130,9 +130,9 @@ def urdf(params: Params | None = None, model: Model = "distributed") -> str:
         if body is not None:
             i = body.inertia(model)
             I = np.asarray(i.inertia)
-            w(f"    <inertial><origin {attrs(xyz=_vec(i.com), rpy='0 0 0')}/><mass {attrs(value=_num(i.mass))}/>"
-              f"<inertia {attrs(ixx=_num(I[0, 0]), ixy=_num(I[0, 1]), ixz=_num(I[0, 2]), iyy=_num(I[1, 1]))} "
-              f"{attrs(iyz=_num(I[1, 2]), izz=_num(I[2, 2]))}/></inertial>")
+            w(f"    <inertial><origin {attrs(xyz=vec(i.com), rpy='0 0 0')}/><mass {attrs(value=num(i.mass))}/>"
+              f"<inertia {attrs(ixx=num(I[0, 0]), ixy=num(I[0, 1]), ixz=num(I[0, 2]), iyy=num(I[1, 1]))} "
+              f"{attrs(iyz=num(I[1, 2]), izz=num(I[2, 2]))}/></inertial>")
         visuals(ends, joint_sphere, "platform" if name == platform else "bar")
         w("  </link>")
 
@@ -140,10 +140,10 @@ def urdf(params: Params | None = None, model: Model = "distributed") -> str:
         effort = UNLIMITED if actuated else 0.0
         w(f"  <joint {attrs(name=name, type=kind)}>")
         w(f"    <parent {attrs(link=parent)}/><child {attrs(link=child)}/>")
-        w(f"    <origin {attrs(xyz=_vec(xyz), rpy='0 0 0')}/>")
+        w(f"    <origin {attrs(xyz=vec(xyz), rpy='0 0 0')}/>")
         if axis is not None:
-            w(f"    <axis {attrs(xyz=_vec(axis))}/>")
-            limits = attrs(lower=_num(-span), upper=_num(span), effort=_num(effort), velocity=_num(UNLIMITED))
+            w(f"    <axis {attrs(xyz=vec(axis))}/>")
+            limits = attrs(lower=num(-span), upper=num(span), effort=num(effort), velocity=num(UNLIMITED))
             w(f"    <limit {limits}/>")
         w("  </joint>")
 
@@ -158,8 +158,8 @@ def urdf(params: Params | None = None, model: Model = "distributed") -> str:
     A, B = (np.asarray(tree.joint(n).placement) for n in ("A", "B"))
     o, rpy, length = _cylinder(B - A)
     w(f"  <link {attrs(name=BASE)}>")
-    w(f"    <visual><origin {attrs(xyz=_vec(A + o), rpy=_vec(rpy))}/>"
-      f"<geometry><cylinder {attrs(radius=_num(BAR_RADIUS), length=_num(length))}/></geometry>"
+    w(f"    <visual><origin {attrs(xyz=vec(A + o), rpy=vec(rpy))}/>"
+      f"<geometry><cylinder {attrs(radius=num(BAR_RADIUS), length=num(length))}/></geometry>"
       '<material name="base"/></visual>')
     w("  </link>")
     reach = p.a1 + p.a2 + p.a5 + p.L + p.l  # no coordinate of the closed mechanism goes further
@@ -207,7 +207,7 @@ def closures(params: Params | None = None) -> str:
         "type: " + seq(["3d"] * len(tree.points)),
         "name_mot: " + seq([joint_name(tree.joint(n)) for n in tree.actuated]),
         "# asymbot addition, ignored by Extended-URDF loaders: gravity in the base frame (m/s^2; x3 points down)",
-        "gravity: " + seq([_num(g) for g in tree.gravity]),
+        "gravity: " + seq([num(g) for g in tree.gravity]),
     ]
     return "\n".join(lines) + "\n"
 
@@ -228,8 +228,8 @@ def load_urdf(urdf_file: str, closures_file: str, model: str = "urdf", rank: int
     asymbot's own files). Needs Pinocchio and PyYAML (``pip install 'asymbot[validate]'``)."""
     import yaml
 
-    from .. import pinocchio_model
-    from ..validate import ClosedChain
+    from ..analysis import pinocchio_model
+    from ..analysis.validate import ClosedChain
 
     pin = pinocchio_model.load()
     with open(closures_file, encoding="utf-8") as fh:

@@ -27,6 +27,7 @@ except ImportError as exc:  # pragma: no cover - scipy is in the test extra
 from ._base import PARAMETERS, Base, base_parameters, regressor
 from ._estimate import COND_LIMIT, Identification, fit
 from ._excitation import HOME, Excitation, ExcitationLimits, excitation
+from ._files import read_log, write_params, write_report
 from ._verdict import ActiveBound
 
 __all__ = [
@@ -41,5 +42,8 @@ __all__ = [
     "base_parameters",
     "excitation",
     "fit",
+    "read_log",
     "regressor",
+    "write_params",
+    "write_report",
 ]

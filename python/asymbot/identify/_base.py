@@ -17,11 +17,11 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from ..errors import AsymbotError
-from ..mechanism import Mechanism
-from ..params import PI_NAMES, Params
-from ..trajectories import Tolerances
-from ..types import MODELS, Model, check_model
+from ..motion.trajectories import Tolerances
+from ..robot.errors import AsymbotError
+from ..robot.mechanism import Mechanism
+from ..robot.params import PI_NAMES, Params
+from ..robot.types import MODELS, Model, check_model
 
 __all__ = ["PARAMETERS", "Base", "base_parameters", "regressor"]
 

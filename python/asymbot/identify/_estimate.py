@@ -35,11 +35,11 @@ import numpy as np
 import scipy.optimize
 import scipy.signal
 
-from ..errors import AsymbotError, ParameterError
-from ..mechanism import Mechanism
-from ..params import FIELD_DOCS, PI_NAMES, Params
-from ..trajectories import derivatives
-from ..types import Model, check_model
+from ..motion.trajectories import derivatives
+from ..robot.errors import AsymbotError, ParameterError
+from ..robot.mechanism import Mechanism
+from ..robot.params import FIELD_DOCS, PI_NAMES, Params
+from ..robot.types import Model, check_model
 from ._base import Base, base_parameters
 from ._verdict import REMEDY, ActiveBound, check_conditioning, check_equations, check_length, check_motion
 

@@ -33,11 +33,11 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.optimize
 
-from ..errors import AsymbotError
-from ..limits import ExcitationLimits
-from ..mechanism import Mechanism
-from ..trajectories import JointTrajectory, Tolerances
-from ..types import Model, check_model
+from ..motion.trajectories import JointTrajectory, Tolerances
+from ..planning.limits import ExcitationLimits
+from ..robot.errors import AsymbotError
+from ..robot.mechanism import Mechanism
+from ..robot.types import Model, check_model
 from ._base import Base, base_parameters
 
 __all__ = ["HOME", "Excitation", "ExcitationLimits", "excitation"]
@@ -227,7 +227,7 @@ def excitation(
     ``starts`` random starts (``seed``) and keeps the best; ``maxiter`` bounds each run.
     Raises ``AsymbotError`` if ``start`` violates them, or if no feasible trajectory was found.
     """
-    from ..trajectories import check_margins
+    from ..motion.trajectories import check_margins
 
     mech = Mechanism() if mech is None else mech
     limits = ExcitationLimits() if limits is None else limits

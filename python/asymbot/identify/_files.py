@@ -9,9 +9,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .. import trajectory_csv
-from ..errors import AsymbotError
-from ..params import Params
+from ..motion import trajectory_csv
+from ..robot.errors import AsymbotError
+from ..robot.params import Params
 from ._estimate import Identification
 
 __all__ = ["read_log", "write_params", "write_report"]

@@ -19,8 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import AsymbotError
-from ..params import FIELD_DOCS
+from ..robot.errors import AsymbotError
+from ..robot.params import FIELD_DOCS
 from ._excitation import BASE_FREQUENCY, DURATION
 
 __all__ = ["REVERSALS", "STILL", "ActiveBound", "check_equations", "check_length", "check_motion",

@@ -31,7 +31,7 @@ implementation can replace either.
 
 Reported per run (:meth:`TrackingRun.summary`): max and RMS of e per joint over the control
 instants (m for q1, rad for q2, q3), the largest end-effector deviation |x − x_d| (m), and the
-largest |residual| of eq. 1 at the integrated (q, x = FK(q)) (``reference.constraint_residuals``;
+largest |residual| of eq. 1 at the integrated (q, x = FK(q)) (:func:`constraint_residuals`;
 FK solves eq. 1 in closed form, so this only checks that the integrated q stays assemblable:
 the drift of q itself is the tracking error).
 """
@@ -48,11 +48,11 @@ import numpy as np
 
 import asymbot_rs
 
-from . import paper
-from .errors import AsymbotError
-from .params import Params
-from .trajectories import off_grid
-from .types import MODELS, Model
+from ..motion import paper
+from ..motion.trajectories import off_grid
+from ..robot.errors import AsymbotError
+from ..robot.params import Params
+from ..robot.types import MODELS, Model
 
 __all__ = [
     "DEFAULT_OMEGA",
@@ -123,6 +123,22 @@ def rk4_step(accel: Accel, t: float, q: np.ndarray, qd: np.ndarray, dt: float) -
     a4 = accel(t + dt, q + dt * v3, v4)
     s = dt / 6.0
     return q + s * (qd + 2.0 * (v2 + v3) + v4), qd + s * (a1 + 2.0 * (a2 + a3) + a4)
+
+
+def constraint_residuals(p: Params, q: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Residuals of eq. 1 at (q, x), both (N, 3): [x1 − q1 (m), |E − C|² − a2² (m²),
+    |F − D|² − a2² (m²)], zero on the mechanism (the tracking run's drift check)."""
+    c2, s2, c3, s3 = np.cos(q[:, 1]), np.sin(q[:, 1]), np.cos(q[:, 2]), np.sin(q[:, 2])
+    x1, x2, x3 = x.T
+    a1, a2, L, l = p.a1, p.a2, p.L, p.l
+    return np.stack(
+        [
+            x1 - q[:, 0],
+            x1**2 + (x2 - l + L + a1 * c2) ** 2 + (x3 - a1 * s2) ** 2 - a2**2,
+            x1**2 + (x2 + l - L - a1 * c3) ** 2 + (x3 - a1 * s3) ** 2 - a2**2,
+        ],
+        axis=1,
+    )
 
 
 # --------------------------------------------------------------------------------------------
@@ -232,7 +248,7 @@ def track(
     if substeps < 1:
         raise ValueError(f"substeps must be >= 1, got {substeps}")
     if mech is None:
-        from .mechanism import Mechanism
+        from ..robot.mechanism import Mechanism
 
         mech = Mechanism(params)
     p: Params = mech.params
@@ -305,11 +321,9 @@ def track(
         _reraise(exc, tk, f" (the loop has probably diverged: omega*dt = {wdt:.3g})" if wdt > 0.5 else "")
     runtime = time.perf_counter() - t_start
 
-    from . import reference as refmod
-
     x = np.asarray(mech.forward_kinematics(qs))
     x_ref = np.asarray(mech.forward_kinematics(q_ref))
-    resid = np.asarray(refmod.constraint_residuals(p, qs, x))
+    resid = constraint_residuals(p, qs, x)
     arrays = (t, qs, qds, taus, q_ref, qd_ref, x, x_ref, resid)
     for a in arrays:
         a.setflags(write=False)
@@ -334,7 +348,7 @@ def tracking_runs(
 ) -> list[TrackingRun]:
     """One :func:`track` run per simulation, hold and controller model (that order); a
     simulation is a number (1 or 2) or a sampled trajectory (see :func:`track`)."""
-    from .mechanism import Mechanism
+    from ..robot.mechanism import Mechanism
 
     mech = Mechanism(params)
     gains = Gains.critically_damped(omega)

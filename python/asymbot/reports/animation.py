@@ -29,9 +29,9 @@ from typing import Any
 
 import numpy as np
 
-from . import multibody as mb
-from .params import Params
-from .types import Model
+from ..robot import multibody
+from ..robot.params import Params
+from ..robot.types import Model
 
 #: Output formats by file extension.
 FORMATS = (".gif", ".mp4", ".html")
@@ -113,16 +113,16 @@ def scene(
     tf = t[0] + frame_times(float(t[-1] - t[0]), fps, speed)
     qf = np.column_stack([np.interp(tf, t, q[:, k]) for k in range(3)])
     tauf = np.column_stack([np.interp(tf, t, tau[:, k]) for k in range(3)])
-    from .mechanism import Mechanism
+    from ..robot.mechanism import Mechanism
 
     x = np.atleast_2d(Mechanism(p).forward_kinematics(qf))
-    tree = mb.cut_tree(p).with_point_closures()
+    tree = multibody.cut_tree(p).with_point_closures()
     labels = tuple(j.name for j in tree.joints) + tuple(f.name for f in tree.frames)
     index = {name: k for k, name in enumerate(labels)}
     points = np.empty((tf.size, len(labels), 3))
     for i in range(tf.size):
-        placed = mb.placements(tree, mb.joint_coordinates(p, qf[i], x[i]))
-        at = mb.frame_positions(tree, placed)
+        placed = multibody.placements(tree, multibody.joint_coordinates(p, qf[i], x[i]))
+        at = multibody.frame_positions(tree, placed)
         points[i] = [placed[n][1] for n in labels[: len(tree.joints)]] + [at[f.name] for f in tree.frames]
     segments: list[tuple[int, int, str]] = []
     for j in tree.joints:
@@ -149,7 +149,7 @@ def scene(
 def simulation_scene(n: int, params: Params | None = None, model: Model = "distributed", fps: float = 25.0,
                      speed: float = 1.0) -> Scene:
     """The paper's simulation ``n`` (1 or 2) with the efforts of ``model``."""
-    from . import paper
+    from ..motion import paper
 
     sim = paper.simulation(n, params)
     return scene(sim.params, sim.t, sim.q, sim.tau(model), fps, speed,
@@ -161,8 +161,8 @@ def trajectory_scene(path: str, params: Params | None = None, model: Model = "di
     """A trajectory file (:mod:`asymbot.trajectory_csv`: ``t`` and ``q1..q3`` or ``x1..x3``,
     derivatives optional; a ``tau`` in it is not used) with the efforts of ``model`` from the
     closed form."""
-    from . import trajectory_csv
-    from .mechanism import Mechanism
+    from ..motion import trajectory_csv
+    from ..robot.mechanism import Mechanism
 
     p = Params.coerce(params)
     mech = Mechanism(p)
@@ -293,7 +293,7 @@ def html(sc: Scene, fps: float = 25.0) -> str:
     three = three_js()
     if "</script" in three:  # cannot happen with a minified library; the page would break
         raise ValueError("three.js contains '</script'")
-    page = (resources.files("asymbot") / "animation.html").read_text(encoding="utf-8")
+    page = (resources.files(__package__) / "animation.html").read_text(encoding="utf-8")
     return (page.replace("/*THREE_JS*/", three)
             .replace("/*DATA*/", json.dumps(data, separators=(",", ":")).replace("</", "<\\/"))
             .replace("<!--TITLE-->", f"asymbot: {sc.title}" if sc.title else "asymbot"))

@@ -31,8 +31,8 @@ from typing import TypeVar
 
 import numpy as np
 
-from .errors import AsymbotError
-from .trajectories import JointTrajectory, Tolerances, _timed, from_samples
+from ..robot.errors import AsymbotError
+from .trajectories import JointTrajectory, Tolerances, from_samples, timed
 
 __all__ = ["EFFORTS", "HEADER", "QUANTITIES", "Samples", "parse", "read", "write"]
 
@@ -106,7 +106,7 @@ class Samples:
 
     def inverse_dynamics(self, mech, traj: JointTrajectory, model: str) -> np.ndarray:
         """τ (N, 3) of ``traj`` (this file's trajectory), errors located in the file."""
-        return self.locate(lambda: _timed(lambda: mech.inverse_dynamics(traj.q, traj.qd, traj.qdd, model), traj.t))
+        return self.locate(lambda: timed(lambda: mech.inverse_dynamics(traj.q, traj.qd, traj.qdd, model), traj.t))
 
 
 def _rows(path: str) -> tuple[list[str], int, list[list[str]], list[int]]:

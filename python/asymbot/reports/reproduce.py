@@ -26,12 +26,14 @@ from typing import Any
 
 import numpy as np
 
-from . import paper, validate
-from . import workspace as wsm
-from .mechanism import Mechanism
-from .params import Params
-from .types import MODELS, Model
-from .validate import PinocchioTorques
+from ..analysis import validate
+from ..analysis.validate import PinocchioTorques
+from ..analysis.workspace import Workspace, det_jx_zero_in_working_mode, tangent_singularity_x1, trajectory_margins
+from ..analysis.workspace import workspace as sample_workspace  # summarize's flag ``workspace`` takes the name
+from ..motion import paper
+from ..robot.mechanism import Mechanism
+from ..robot.params import Params
+from ..robot.types import MODELS, Model
 
 #: Window of the relative errors, as in the paper: [0.1 s, end].
 T_FROM = 0.1
@@ -187,15 +189,15 @@ def det_jx_findings(p: Params) -> dict[str, Any]:
     """The paper's claim "det Jx = 0 only if a1 > a2", checked numerically (see
     :mod:`asymbot.workspace`): where det Jx = 0 lies in the working mode for ``p``, and the
     smallest a1 (others kept) for which the tangent singularity reaches the plane x1 = 0."""
-    here = wsm.det_jx_zero_in_working_mode(p, (0.0, 0.05, 0.1, 0.2))
-    x1_min = wsm.tangent_singularity_x1(p)
+    here = det_jx_zero_in_working_mode(p, (0.0, 0.05, 0.1, 0.2))
+    x1_min = tangent_singularity_x1(p)
 
     def tangent_at_0(a1: float) -> bool:
         try:
             pa = p.replace(a1=a1)
         except ValueError:
             return False
-        return bool(wsm.det_jx_zero_in_working_mode(pa, (0.0,), n=2000)["tangent"][0]["found"])
+        return bool(det_jx_zero_in_working_mode(pa, (0.0,), n=2000)["tangent"][0]["found"])
 
     lo, hi = 1e-3, 2.0 * (p.a2 + abs(p.L - p.l))
     threshold = math.nan
@@ -255,7 +257,7 @@ class Summary:
     params: Params
     dt: float
     simulations: Mapping[int, SimulationSummary]
-    workspace: wsm.Workspace | None
+    workspace: Workspace | None
     det_jx: Mapping[str, Any] | None
     timing: Mapping[str, Any] | None
     pinocchio: str | None
@@ -303,7 +305,7 @@ def _simulation_numbers(sim: paper.Simulation, dt: float) -> dict[str, Any]:
         peak_speed_time=float(sim.t[int(np.argmax(sim.speed))]),
         peak_accel_time=float(sim.t[int(np.argmax(sim.accel))]),
         max_abs_tau={m: [float(v) for v in np.max(np.abs(sim.tau(m)), axis=0)] for m in MODELS},
-        singularity_margins=wsm.trajectory_margins(sim.params, sim.q, sim.x),
+        singularity_margins=trajectory_margins(sim.params, sim.q, sim.x),
     )
     return entry
 
@@ -360,7 +362,7 @@ def summarize(
 
     ws = None
     if workspace:
-        ws = wsm.workspace(p, WORKSPACE_N, WORKSPACE_NQ)
+        ws = sample_workspace(p, WORKSPACE_N, WORKSPACE_NQ)
         bar.step("workspace")
     findings = None
     if det_jx:
@@ -453,31 +455,31 @@ def reproduce(
 
 
 def _write_figures(out_dir: str, fmt: str, summary: Summary, bar: Progress) -> None:
-    from . import plots as pl
+    from . import plots
 
     def save(stem: str, fig: Any) -> None:
-        pl.save(fig, os.path.join(out_dir, f"{stem}.{fmt}"))
+        plots.save(fig, os.path.join(out_dir, f"{stem}.{fmt}"))
         bar.step(stem)
 
     p, records = summary.params, summary.simulations
     sims = [records[n].simulation for n in sorted(records)]
-    save("fig03_singularity_maps", pl.singularity_maps(p, X1_SLICES, sims=sims))
+    save("fig03_singularity_maps", plots.singularity_maps(p, X1_SLICES, sims=sims))
     if summary.workspace is not None:
-        save(WORKSPACE_FIGURE, pl.workspace(summary.workspace, sims, X1_SLICES))
+        save(WORKSPACE_FIGURE, plots.workspace(summary.workspace, sims, X1_SLICES))
     if 1 in records:
         s1, pin = records[1].simulation, records[1].pinocchio
-        save("fig05_end_effector_position", pl.end_effector_position(s1))
+        save("fig05_end_effector_position", plots.end_effector_position(s1))
         for model, first in zip(MODELS, (6, 9)):
             for k in range(3):
-                save(f"fig{first + k:02d}_{model}_tau{k + 1}", pl.torque(s1, k + 1, model, pin, first + k))
-        save("fig12_lumped_vs_distributed_tau2", pl.lumped_vs_distributed(s1, 2, 12, T_FROM))
-        save("fig13_lumped_vs_distributed_tau3", pl.lumped_vs_distributed(s1, 3, 13, T_FROM))
+                save(f"fig{first + k:02d}_{model}_tau{k + 1}", plots.torque(s1, k + 1, model, pin, first + k))
+        save("fig12_lumped_vs_distributed_tau2", plots.lumped_vs_distributed(s1, 2, 12, T_FROM))
+        save("fig13_lumped_vs_distributed_tau3", plots.lumped_vs_distributed(s1, 3, 13, T_FROM))
     if 2 in records:
         s2 = records[2].simulation
-        save("fig14_sim2_lumped_vs_distributed_tau2", pl.lumped_vs_distributed(s2, 2, 14, T_FROM))
-        save("fig15_sim2_lumped_vs_distributed_tau3", pl.lumped_vs_distributed(s2, 3, 15, T_FROM))
+        save("fig14_sim2_lumped_vs_distributed_tau2", plots.lumped_vs_distributed(s2, 2, 14, T_FROM))
+        save("fig15_sim2_lumped_vs_distributed_tau3", plots.lumped_vs_distributed(s2, 3, 15, T_FROM))
     if sims:
-        save("fig16_relative_difference", pl.relative_differences(sims, T_FROM))
+        save("fig16_relative_difference", plots.relative_differences(sims, T_FROM))
     if ANIMATION[0] in records:
         from . import animation
 

@@ -15,17 +15,17 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from .paper import Simulation, relative_difference
-from .params import Params
-from .types import Model
-from .validate import PinocchioTorques
+from ..analysis.validate import PinocchioTorques
+from ..motion.paper import Simulation, relative_difference
+from ..robot.params import Params
+from ..robot.types import Model
 
 #: Symbol and unit of each actuator effort.
 TAU_LABELS = (("τ1", "N"), ("τ2", "N·m"), ("τ3", "N·m"))
 MODEL_NAMES = {"lumped": "lumped masses", "distributed": "distributed masses"}
 
 
-def _figure(nrows: int = 1, ncols: int = 1, size: tuple[float, float] = (7.0, 4.0), **kw):
+def new_figure(nrows: int = 1, ncols: int = 1, size: tuple[float, float] = (7.0, 4.0), **kw):
     fig = Figure(figsize=size, layout="constrained")
     axes = fig.subplots(nrows, ncols, squeeze=False, **kw)
     return fig, axes
@@ -37,7 +37,7 @@ def _sim_label(sim: Simulation) -> str:
 
 def end_effector_position(sim: Simulation) -> Figure:
     """Fig. 5: x1, x2, x3 against time, and |ẋ|, |ẍ| with their peaks."""
-    fig, ax = _figure(2, 1, (7.5, 6.0), sharex=True)
+    fig, ax = new_figure(2, 1, (7.5, 6.0), sharex=True)
     for i, style in enumerate(("-", "--", "-.")):
         ax[0, 0].plot(sim.t, sim.x[:, i], style, label=f"x{i + 1}")
     ax[0, 0].set_ylabel("position [m]")
@@ -68,9 +68,9 @@ def torque(sim: Simulation, actuator: int, model: Model, pinocchio: PinocchioTor
     k = actuator - 1
     pin = pinocchio if pinocchio is not None and model in pinocchio.tau else None
     if pin is not None:
-        fig, ax = _figure(2, 1, (7.0, 5.0), sharex=True, height_ratios=(2.4, 1.0))
+        fig, ax = new_figure(2, 1, (7.0, 5.0), sharex=True, height_ratios=(2.4, 1.0))
     else:
-        fig, ax = _figure(size=(7.0, 3.8))
+        fig, ax = new_figure(size=(7.0, 3.8))
     a = ax[0, 0]
     a.plot(sim.t, sim.tau(model)[:, k], label="closed form (this work)")
     if pin is not None:
@@ -105,7 +105,7 @@ def lumped_vs_distributed(sim: Simulation, actuator: int, paper_fig: int | None 
     distributed |τ| on [t_from, end]."""
     name, unit = TAU_LABELS[actuator - 1]
     k = actuator - 1
-    fig, ax = _figure(2, 1, (7.0, 5.2), sharex=True, height_ratios=(2.2, 1.0))
+    fig, ax = new_figure(2, 1, (7.0, 5.2), sharex=True, height_ratios=(2.2, 1.0))
     a = ax[0, 0]
     a.plot(sim.t, sim.tau_distributed[:, k], label="distributed masses")
     a.plot(sim.t, sim.tau_lumped[:, k], "--", label="lumped masses")
@@ -131,7 +131,7 @@ def lumped_vs_distributed(sim: Simulation, actuator: int, paper_fig: int | None 
 def relative_differences(sims: Sequence[Simulation], t_from: float = 0.1) -> Figure:
     """|τ_lumped − τ_distributed| / max|τ_distributed| (on [t_from, end]) against time, per
     actuator, for each simulation."""
-    fig, ax = _figure(len(sims), 1, (7.5, 2.8 * len(sims) + 0.6))
+    fig, ax = new_figure(len(sims), 1, (7.5, 2.8 * len(sims) + 0.6))
     for a, sim in zip(ax[:, 0], sims):
         sel = sim.t >= t_from - 1e-12
         scale = np.max(np.abs(sim.tau_distributed[sel]), axis=0)
@@ -219,12 +219,12 @@ def singularity_maps(p: Params | None = None, x1_slices: Sequence[float] = (0.0,
     """Fig. 3: det Jx and det Jq over slices x1 = const, in the working-mode inverse kinematics;
     the workspace boundary det Jq = 0 is the edge of the coloured region (solid black), the set
     det Jx = 0 the dashed red line; the shaded outline is the workspace (below the base)."""
-    from . import workspace as wsm
+    from ..analysis.workspace import singularity_slice
 
     p = Params.paper() if p is None else p
     k = len(x1_slices)
-    fig, ax = _figure(2, k, (4.2 * k, 8.6))
-    maps = [wsm.singularity_slice(p, x1, n) for x1 in x1_slices]
+    fig, ax = new_figure(2, k, (4.2 * k, 8.6))
+    maps = [singularity_slice(p, x1, n) for x1 in x1_slices]
     vjx = max(float(np.nanmax(np.abs(s.det_jx))) for s in maps)
     vjq = max(float(np.nanmax(np.abs(s.det_jq))) for s in maps)
     for j, s in enumerate(maps):
@@ -260,81 +260,3 @@ def save(fig: Figure, path: str, dpi: int = 110) -> None:
     """Write ``fig`` (format from the file name) and free it."""
     fig.savefig(path, dpi=dpi)
     fig.clear()
-
-
-
-def design_workspaces(task, designs: dict[str, Params], n: int = 181) -> Figure:
-    """The workspaces of ``designs`` (label -> Params) against a design task
-    (:class:`asymbot.design.Task`), in the planes x1 = const (x2–x3) and x2 = const (x1–x3)
-    through the centre of the required workspace: solid, the workspace (working mode, platform
-    below the base); dashed, where every singularity margin is at least the task's; grey, the
-    required workspace's section; black, the task's motions projected."""
-    from .design.metrics import inside_margins
-    from .mechanism import Mechanism
-
-    X, _ = task.grid
-    c = 0.5 * (X.min(axis=0) + X.max(axis=0))
-    reach = max(p.a1 + p.a2 for p in designs.values())
-    a2 = max(p.a2 for p in designs.values())
-    a5 = max(p.a5 for p in designs.values())
-    planes = (("x2", "x1", 1, 0, np.linspace(-a5, a5, n)), ("x1", "x2", 0, 1, np.linspace(-a2, a2, n)))
-    z = np.linspace(0.0, reach, n)
-    fig, ax = _figure(1, 2, (12.0, 5.2))
-    xs = task.samples[0]
-    for a, (hname, fixed_name, h, fixed, hv) in zip(ax[0], planes):
-        H, Z = np.meshgrid(hv, z, indexing="xy")
-        P = np.zeros(H.shape + (3,))
-        P[..., h], P[..., 2], P[..., fixed] = H, Z, c[fixed]
-        flat = P.reshape(-1, 3)
-        for k, (label, p) in enumerate(designs.items()):
-            mech = Mechanism(p)
-            q, ok, _ = mech.inverse_kinematics(flat, errors="mask")
-            m, _, _ = mech.margins(q, flat, errors="mask")
-            color = f"C{k}"
-            with np.errstate(invalid="ignore"):
-                inside = ok & (m[:, 3] > 0.0)  # the RSS limbs reach in the working mode, |x2| < a5
-            a.contour(H, Z, inside.reshape(H.shape).astype(float), [0.5], colors=color, linewidths=1.6)
-            a.contour(H, Z, inside_margins(m, ok, task).reshape(H.shape).astype(float), [0.5], colors=color,
-                      linewidths=1.0, linestyles="--")
-            a.plot([], [], color=color, label=label)
-        sel = np.abs(X[:, fixed] - c[fixed]) <= 0.5 * (X[:, fixed].max() - X[:, fixed].min()) + 1e-12
-        a.fill_between([X[sel, h].min(), X[sel, h].max()], X[sel, 2].min(), X[sel, 2].max(), color="0.6",
-                       alpha=0.45, label="required workspace", lw=0)
-        if len(xs):
-            a.plot(xs[:, h], xs[:, 2], color="k", lw=1.0, label="motions (projected)")
-        a.set_aspect("equal")
-        a.invert_yaxis()
-        a.set_xlabel(f"{hname} [m]")
-        a.set_ylabel("x3 [m] (down)")
-        a.set_title(f"{fixed_name} = {c[fixed]:.4g} m", fontsize=10)
-    ax[0, 0].legend(fontsize=8, loc="lower left")
-    fig.suptitle("Workspaces (solid) and where every singularity margin holds (dashed)", fontsize=10)
-    return fig
-
-
-def design_pareto(table, front, x: str, y: str, reference: dict[str, Any] | None = None) -> Figure:
-    """A design sweep's table in the plane of the metrics ``x`` and ``y``: infeasible designs
-    grey, feasible blue, the Pareto front ``front`` (rows of the table) red; ``reference`` (a dict
-    of the same metrics, e.g. Table 1's) a black star. The axes are labelled with the columns'
-    labels and units (:data:`asymbot.design.metrics.COLUMNS`)."""
-    from .design.metrics import label
-    fig, ax = _figure(1, 1, (6.5, 4.8))
-    a = ax[0, 0]
-    feas = table["feasible"].to_numpy(dtype=bool)
-    if feas.any():  # frame the feasible designs (the infeasible ones reach far: near a singularity)
-        for col, setlim in ((x, a.set_xlim), (y, a.set_ylim)):
-            v = table[col][feas].to_numpy(dtype=float)
-            lo, hi = float(np.nanmin(v)), float(np.nanmax(v))
-            pad = 0.08 * (hi - lo) or 0.05 * abs(hi) or 1.0
-            setlim(lo - pad, hi + pad)
-    a.scatter(table[x][~feas], table[y][~feas], s=4, color="0.75", label=f"infeasible ({int((~feas).sum())})",
-              rasterized=True)
-    a.scatter(table[x][feas], table[y][feas], s=6, color="C0", label=f"feasible ({int(feas.sum())})", rasterized=True)
-    a.plot(front[x], front[y], "o-", color="C3", ms=4, lw=1.2, label=f"Pareto front ({len(front)})")
-    if reference is not None:
-        a.plot([reference[x]], [reference[y]], "k*", ms=12, label="reference (Table 1)")
-    a.set_xlabel(label(x))
-    a.set_ylabel(label(y))
-    a.legend(fontsize=8)
-    a.grid(alpha=0.3)
-    return fig

@@ -8,8 +8,8 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
-from .plan import ACTIVE, CycleMap, Plan, PlanSamples
-from .plots import TAU_LABELS, _figure
+from ..planning.plan import ACTIVE, CycleMap, Plan, PlanSamples
+from .plots import TAU_LABELS, new_figure
 
 #: Colours of the active constraints (effort, rate, acceleration of actuators 1-3).
 _ACTIVE_COLOURS = ("C0", "C1", "C2", "C4", "C5", "C6", "C7", "C8", "C9")
@@ -19,7 +19,7 @@ def speed(plan: Plan, samples: PlanSamples | None = None) -> Figure:
     """ṡ(s) of the plan with the maximum-velocity curve, coloured by the constraint at its
     limit on each interval; a smooth plan adds its ṡ(s) (from ``samples`` or a 0.1 ms
     sampling)."""
-    fig, ax = _figure(1, 1, (8.0, 4.2))
+    fig, ax = new_figure(1, 1, (8.0, 4.2))
     a = ax[0, 0]
     finite = np.where(np.isfinite(plan.sd_max), plan.sd_max, np.nan)
     top = np.nanmax(plan.sd) * 3.0
@@ -50,7 +50,7 @@ def speed(plan: Plan, samples: PlanSamples | None = None) -> Figure:
 
 def torques(plan: Plan, samples: PlanSamples) -> Figure:
     """τ(t) of each actuator against ±tau_max."""
-    fig, ax = _figure(3, 1, (8.0, 6.5), sharex=True)
+    fig, ax = new_figure(3, 1, (8.0, 6.5), sharex=True)
     for j, (sym, unit) in enumerate(TAU_LABELS):
         a = ax[j, 0]
         a.plot(samples.t, samples.tau[:, j], color=f"C{j}", lw=1.0)
@@ -101,7 +101,7 @@ def path3d(plan: Plan, samples: PlanSamples) -> Figure:
 def cycle_map(m: CycleMap, marks: dict[str, tuple[float, float]] | None = None) -> Figure:
     """The cycle time over the map's positions (blank where the cycle does not fit), with
     the fastest position and ``marks`` (name -> (u, v)) marked."""
-    fig, ax = _figure(1, 1, (7.0, 5.5))
+    fig, ax = new_figure(1, 1, (7.0, 5.5))
     a = ax[0, 0]
     du, dv = np.diff(m.u[:2])[0] if m.u.size > 1 else 1.0, np.diff(m.v[:2])[0] if m.v.size > 1 else 1.0
     extent = (m.u[0] - du / 2, m.u[-1] + du / 2, m.v[0] - dv / 2, m.v[-1] + dv / 2)

@@ -33,9 +33,9 @@ import numpy as np
 
 import asymbot_rs
 
-from .errors import AsymbotError, ParameterError
-from .params import Params
-from .types import Model, check_model
+from ..robot.errors import AsymbotError, ParameterError
+from ..robot.params import Params
+from ..robot.types import Model, check_model
 
 __all__ = ["OMEGAS", "PLANTS", "Run", "Study", "closed_loop", "plot_effort", "plot_tracking"]
 
@@ -120,7 +120,7 @@ class _Rk4Plant:
     """The project's plant: RK4 of ``model``'s forward dynamics, one step a control period."""
 
     def __init__(self, mech, model: Model, dt: float) -> None:
-        from .control import rk4_step
+        from .computed_torque import rk4_step
 
         self.mech, self.model, self.dt, self._step = mech, model, dt, rk4_step
 
@@ -139,8 +139,8 @@ class _MujocoPlant:
     ``dt`` / timestep steps a control period."""
 
     def __init__(self, params: Params, dt: float) -> None:
-        from .export.mujoco_check import load
-        from .export.mujoco_model import mjcf, mujoco_qpos
+        from ..export.mujoco_check import load
+        from ..export.mujoco_model import mjcf, mujoco_qpos
 
         self.mj = load()
         self.params, self.qpos = params, mujoco_qpos
@@ -243,8 +243,8 @@ def closed_loop(
 ) -> Study:
     """The study of the module docstring; ``duration`` (s) cuts the run short (the whole
     cycle when ``None``)."""
-    from . import paths, plan
-    from .mechanism import Mechanism
+    from ..planning import paths, plan
+    from ..robot.mechanism import Mechanism
 
     controller_model = check_model(controller_model)
     if plant not in PLANTS:

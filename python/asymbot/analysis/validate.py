@@ -33,11 +33,13 @@ from typing import Any
 
 import numpy as np
 
-from . import multibody, paper, pinocchio_model, trajectories
-from .errors import SingularityError, WorkspaceError
-from .params import Params
+from ..motion import paper, trajectories
+from ..robot import multibody
+from ..robot.errors import SingularityError, WorkspaceError
+from ..robot.params import Params
+from ..robot.types import MODELS, Model, check_model
+from . import pinocchio_model
 from .pinocchio_model import PinocchioMissingError
-from .types import MODELS, Model, check_model
 
 __all__ = [
     "MODELS",
@@ -423,7 +425,7 @@ def ours_name() -> str:
 
 def default_ours(p: Params, q, qd, qdd, model: Model) -> np.ndarray:
     """Our closed form: ``asymbot.Mechanism`` (the Rust core)."""
-    from .mechanism import Mechanism
+    from ..robot.mechanism import Mechanism
 
     return np.asarray(Mechanism(p).inverse_dynamics(q, qd, qdd, model=model), dtype=float)
 

@@ -33,10 +33,10 @@ import numpy.typing as npt
 
 from asymbot_rs import Mechanism as _Core
 
-from .errors import ParameterError
+from ..motion.trajectories import Tolerances, quintic
+from ..robot.errors import ParameterError
+from ..robot.types import Model, check_model
 from .paths import Grid, Path
-from .trajectories import Tolerances, quintic
-from .types import Model, check_model
 
 __all__ = [
     "ACTIVE",
@@ -70,7 +70,7 @@ PlanSamples.__doc__ = """A plan sampled in time: ``t`` (N,) and q, q̇, q̈, x, 
 
 def _mechanism(mech: _Core | None) -> _Core:
     if mech is None:
-        from .mechanism import Mechanism
+        from ..robot.mechanism import Mechanism
 
         return Mechanism()
     return mech

@@ -36,9 +36,9 @@ from typing import Any
 import numpy as np
 from numpy.polynomial import Legendre, Polynomial
 
-from . import trajectories
-from .errors import AsymbotError
-from .types import Model
+from ..motion import trajectories
+from ..robot.errors import AsymbotError
+from ..robot.types import Model
 
 __all__ = ["GRADIENTS", "MinEffort", "Move", "min_effort", "plot"]
 
@@ -286,7 +286,7 @@ def plot(result: MinEffort, path: str | None = None, finite_difference: MinEffor
     the matplotlib Figure; writes it to ``path`` when given. Uses no pyplot state."""
     from matplotlib.figure import Figure
 
-    from .plots import TAU_LABELS
+    from ..reports.plots import TAU_LABELS
 
     fig = Figure(figsize=(11.0, 6.5), layout="constrained")
     axes = fig.subplots(2, 2)

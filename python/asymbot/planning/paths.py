@@ -35,8 +35,8 @@ from functools import lru_cache
 
 import numpy as np
 
-from .errors import ParameterError, SingularityError, WorkspaceError
-from .trajectories import MEASURES, Tolerances, margins
+from ..motion.trajectories import MEASURES, Tolerances, margins
+from ..robot.errors import ParameterError, SingularityError, WorkspaceError
 
 __all__ = [
     "BLEND_SHARE",
@@ -472,7 +472,7 @@ def check_path(path: Path, mech=None, tolerances: Tolerances | None = None, spac
     reach it and ``SingularityError`` where a singularity margin (the core's margins) is
     below ``tolerances`` (:class:`asymbot.trajectories.Tolerances`)."""
     if mech is None:
-        from .mechanism import Mechanism
+        from ..robot.mechanism import Mechanism
 
         mech = Mechanism()
     tol = Tolerances() if tolerances is None else tolerances

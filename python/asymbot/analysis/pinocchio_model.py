@@ -16,8 +16,8 @@ from typing import Any
 
 import numpy as np
 
-from .multibody import CutTree, Joint
-from .types import Model
+from ..robot.multibody import CutTree, Joint
+from ..robot.types import Model
 
 
 class PinocchioMissingError(ImportError):

@@ -54,8 +54,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..robot.errors import AsymbotError, SingularityError, WorkspaceError
 from . import paper
-from .errors import AsymbotError, SingularityError, WorkspaceError
 
 __all__ = [
     "PROFILES",
@@ -419,7 +419,7 @@ def check_margins(mech, q, x=None, t=None, tol: Tolerances | None = None) -> dic
 _SAMPLE_PREFIX = re.compile(r"^sample \d+:\s*")
 
 
-def _timed(call: Callable[[], np.ndarray], t: np.ndarray | None) -> np.ndarray:
+def timed(call: Callable[[], np.ndarray], t: np.ndarray | None) -> np.ndarray:
     """``call()``, a batched call of the core, with the time of the failing sample added to
     its error ("sample i (t = … s): x = (…): why")."""
     try:
@@ -437,14 +437,14 @@ def to_joint_space(traj: TaskTrajectory, mech=None, tol: Tolerances | None = Non
     ``None``). Raises WorkspaceError / SingularityError naming the first bad sample and its time.
     """
     if mech is None:
-        from .mechanism import Mechanism
+        from ..robot.mechanism import Mechanism
 
         mech = Mechanism()
     t = np.asarray(traj.t, dtype=float)
     x = np.atleast_2d(np.asarray(traj.x, dtype=float))
     xd = np.atleast_2d(np.asarray(traj.xd, dtype=float))
     xdd = np.atleast_2d(np.asarray(traj.xdd, dtype=float))
-    q = _timed(lambda: mech.inverse_kinematics(x), t)
+    q = timed(lambda: mech.inverse_kinematics(x), t)
     check_margins(mech, q, x, t, tol)
     qd = np.asarray(mech.joint_rates(q, xd))  # Jq⁻¹ Jx ẋ
     qdd = np.asarray(mech.joint_accelerations(q, qd, xdd))
@@ -556,7 +556,7 @@ def from_samples(t, q=None, x=None, qd=None, qdd=None, mech=None, *, xd=None, xd
     if (q is None) == (x is None):
         raise ValueError("give the joint positions q or the end-effector positions x, not both")
     if mech is None:
-        from .mechanism import Mechanism
+        from ..robot.mechanism import Mechanism
 
         mech = Mechanism()
     t = _check_times(t)
@@ -577,7 +577,7 @@ def from_samples(t, q=None, x=None, qd=None, qdd=None, mech=None, *, xd=None, xd
     if kind == "x":
         joint = to_joint_space(TaskTrajectory(t, pos, vel, acc), mech, tol)
         return JointTrajectory(t, joint.q, joint.qd, joint.qdd, x=joint.x, name=name)
-    xs = _timed(lambda: mech.forward_kinematics(pos), t)
+    xs = timed(lambda: mech.forward_kinematics(pos), t)
     _frozen(xs)
     return JointTrajectory(t, pos, vel, acc, x=xs, name=name)
 

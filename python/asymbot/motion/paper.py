@@ -19,8 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from .params import Params
-from .types import Model
+from ..robot.params import Params
+from ..robot.types import Model
 
 #: Amplitudes of eq. 16–18: K1 in m, K2 and K3 in rad.
 AMPLITUDES = (0.1, math.pi / 12.0, math.pi / 12.0)
@@ -71,7 +71,7 @@ PAPER_REPORTS: Mapping[str, Any] = {
 
 def _engine(p: Params):
     """The kinematics/dynamics engine for ``p``: the Rust core."""
-    from .mechanism import Mechanism
+    from ..robot.mechanism import Mechanism
 
     return Mechanism(p)
 

@@ -34,8 +34,8 @@ from typing import Any
 
 import numpy as np
 
-from .mechanism import Mechanism
-from .params import Params
+from ..robot.mechanism import Mechanism
+from ..robot.params import Params
 
 #: How the volume is estimated (for reports).
 VOLUME_METHOD = (

@@ -1,0 +1,3 @@
+"""Planning under limits: actuator limits (:mod:`.limits`), geometric paths (:mod:`.paths`),
+time-optimal planning along them (:mod:`.plan`) and minimum-effort moves (:mod:`.optimize`).
+Stands on :mod:`asymbot.motion` and :mod:`asymbot.robot`."""
