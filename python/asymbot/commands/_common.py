@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import math
+import os
 import re
 from collections.abc import Callable, Iterator
 
@@ -52,16 +53,36 @@ def load_params(path: str | None) -> Params | None:
 
 
 @contextlib.contextmanager
-def fails_as(what: str) -> Iterator[None]:
+def _fails_as(what: str) -> Iterator[None]:
     """Run the block; an ``OSError`` in it ends the command with the one line
-    ``{what}: {reason}`` and exit status 1 (``with fails_as(f"cannot write to {out}"): ...``).
-    A closed pipe passes through: the command line ends quietly on it."""
+    ``{what}: {reason}`` and exit status 1. A closed pipe passes through: the command line ends
+    quietly on it."""
     try:
         yield
     except BrokenPipeError:
         raise
     except OSError as exc:
         raise CommandError(f"{what}: {exc.strerror or exc}", 1) from exc
+
+
+def reading(path: str) -> contextlib.AbstractContextManager[None]:
+    """The block reads ``path``: an ``OSError`` ends the command with "cannot read PATH: why"."""
+    return _fails_as(f"cannot read {path}")
+
+
+def writing(path: str) -> contextlib.AbstractContextManager[None]:
+    """The block writes the file ``path``: an ``OSError`` ends the command with "cannot write
+    PATH: why"."""
+    return _fails_as(f"cannot write {path}")
+
+
+@contextlib.contextmanager
+def writing_to(directory: str) -> Iterator[None]:
+    """The block writes into ``directory``, made first if missing: an ``OSError`` ends the
+    command with "cannot write to DIRECTORY: why"."""
+    with _fails_as(f"cannot write to {directory}"):
+        os.makedirs(directory, exist_ok=True)
+        yield
 
 
 def refuse(args: argparse.Namespace, why: str, *names: str) -> None:
@@ -139,6 +160,6 @@ def read_trajectory(path: str, mech):
     and their checked joint-space trajectory for ``mech``."""
     from ..motion.trajectory_csv import parse
 
-    with fails_as(f"cannot read {path}"):
+    with reading(path):
         samples = parse(path)
     return samples, samples.trajectory(mech)

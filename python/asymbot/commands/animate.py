@@ -38,16 +38,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..reports import animation
-    from ._common import CommandError, fails_as, load_params
+    from ._common import CommandError, load_params, reading, writing
 
     params = load_params(args.params)
     if args.trajectory:
-        with fails_as(f"cannot read {args.trajectory}"):
+        with reading(args.trajectory):
             sc = animation.trajectory_scene(args.trajectory, params, args.model, args.fps, args.speed)
     else:
         sc = animation.simulation_scene(args.sim or 2, params, args.model, args.fps, args.speed)
     try:
-        with fails_as(f"cannot write {args.out}"):
+        with writing(args.out):
             animation.write(sc, args.out, args.fps)
     except animation.WriterUnavailableError as exc:  # ffmpeg (three.js: its extra, at the top level)
         raise CommandError(str(exc)) from exc

@@ -95,7 +95,7 @@ def _write_runs(out: str, runs, mech) -> list[str]:
 def run(args: argparse.Namespace) -> int:
     from ..controllers import computed_torque
     from ..robot.mechanism import Mechanism
-    from ._common import CommandError, fails_as, load_params
+    from ._common import CommandError, load_params, writing_to
 
     mech = Mechanism(load_params(args.params))
     hold = args.hold or ("zoh" if args.trajectory else "both")
@@ -113,8 +113,7 @@ def run(args: argparse.Namespace) -> int:
     rows = [r.summary() for r in runs]
     figure, files = None, []
     if args.out:
-        with fails_as(f"cannot write to {args.out}"):
-            os.makedirs(args.out, exist_ok=True)
+        with writing_to(args.out):
             figure = os.path.join(args.out, "tracking.png")
             computed_torque.plot_tracking(runs, figure)
             files = _write_runs(args.out, runs, mech)

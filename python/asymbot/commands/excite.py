@@ -47,7 +47,7 @@ def run(args: argparse.Namespace) -> int:
     from ..identify import excitation
     from ..motion.trajectory_csv import write
     from ..robot.mechanism import Mechanism
-    from ._common import fails_as, load_params
+    from ._common import load_params, writing
 
     mech = Mechanism(load_params(args.params))
     given = {"speed": args.qd_max, "acceleration": args.qdd_max, "effort": args.tau_max}
@@ -55,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
     ex = excitation(mech, duration=args.duration, harmonics=args.harmonics, base_frequency=args.base_frequency,
                     limits=limits, model=args.model, dt=args.dt, seed=args.seed)
     x = ex.x if ex.x is not None else mech.forward_kinematics(ex.q)
-    with fails_as(f"cannot write {args.out}"):
+    with writing(args.out):
         rows = write(args.out, ex.t, ex.q, x, None, ex.qd, ex.qdd)
     print(f"wrote {args.out}: {rows} samples over {ex.duration:g} s within |qd| <= {option_text(limits.speed)}, "
           f"|qdd| <= {option_text(limits.acceleration)}, |tau| <= {option_text(limits.effort)}; condition number of "

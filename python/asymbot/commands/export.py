@@ -32,13 +32,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..export import write
-    from ._common import CommandError, fails_as, load_params
+    from ._common import CommandError, load_params, writing
 
     fmt = args.format or SUFFIXES.get(os.path.splitext(args.out)[1].lower())
     if fmt is None:
         raise CommandError(f"cannot tell the format from {args.out}: give --format")
     params = load_params(args.params)
-    with fails_as(f"cannot write {args.out}"):
+    with writing(args.out):
         paths = write(fmt, args.out, params, args.model)
     print("wrote " + " and ".join(paths))
     return 0

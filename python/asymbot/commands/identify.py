@@ -54,7 +54,7 @@ def run(args: argparse.Namespace) -> int:
     from ..robot.errors import AsymbotError
     from ..robot.mechanism import Mechanism
     from ..robot.params import Params
-    from ._common import fails_as, load_params
+    from ._common import load_params, writing_to
 
     params = load_params(args.params) or Params.paper()
     prior = load_params(args.prior) if args.prior else params
@@ -75,7 +75,7 @@ def run(args: argparse.Namespace) -> int:
     # the verdict: the physical robot, or the reason there is none, whatever is printed or written
     identified = ident.params()
     if args.out:
-        with fails_as(f"cannot write to {args.out}"):
+        with writing_to(args.out):
             report = write_report(args.out, ident, args.data, prior_name, params_written=True)
             toml = os.path.join(args.out, "identified.toml")
             write_params(toml, identified, [

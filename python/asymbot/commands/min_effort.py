@@ -64,7 +64,7 @@ def tables(exact, fd) -> str:
 def run(args: argparse.Namespace) -> int:
     from ..planning import optimize
     from ..robot.mechanism import Mechanism
-    from ._common import fails_as, load_params
+    from ._common import load_params, writing_to
 
     mech = Mechanism(load_params(args.params))
     runs = [
@@ -75,8 +75,7 @@ def run(args: argparse.Namespace) -> int:
     exact, fd = runs
     figure = None
     if args.out:
-        with fails_as(f"cannot write to {args.out}"):
-            os.makedirs(args.out, exist_ok=True)
+        with writing_to(args.out):
             figure = os.path.join(args.out, "min_effort.png")
             optimize.plot(exact, figure, finite_difference=fd)
             with open(os.path.join(args.out, "min_effort.json"), "w", encoding="utf-8") as fh:

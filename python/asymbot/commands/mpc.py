@@ -61,7 +61,7 @@ def _file(name: str) -> str:
 def run(args: argparse.Namespace) -> int:
     from ..controllers import mpc
     from ..motion.trajectory_csv import write
-    from ._common import CommandError, fails_as, load_params
+    from ._common import CommandError, load_params, writing_to
 
     if not all(math.isfinite(t) for t in args.tau_max):
         raise CommandError("--tau-max must be finite: the MPC keeps every effort within its limit")
@@ -76,8 +76,7 @@ def run(args: argparse.Namespace) -> int:
     )
     summary = study.summary()
     if args.out:
-        with fails_as(f"cannot write to {args.out}"):
-            os.makedirs(args.out, exist_ok=True)
+        with writing_to(args.out):
             files = {"tracking": os.path.join(args.out, "tracking.png"), "effort": os.path.join(args.out, "effort.png")}
             mpc.plot_tracking(study, files["tracking"])
             mpc.plot_effort(study, files["effort"])

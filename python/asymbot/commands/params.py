@@ -22,12 +22,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..robot.params import Params
-    from ._common import fails_as, load_params
+    from ._common import load_params, writing
 
     params = load_params(args.params) or Params.paper()
     if args.out == "-":
         sys.stdout.write(params.to_toml())
         return 0
-    with fails_as(f"cannot write {args.out}"):
+    with writing(args.out):
         params.to_toml(args.out)
     return 0

@@ -79,7 +79,7 @@ def _limits(args: argparse.Namespace) -> dict:
 
 def _plan(args: argparse.Namespace, mech) -> int:
     from ..planning import paths, plan
-    from ._common import fails_as
+    from ._common import writing_to
 
     path = paths.adept_cycle(args.at, args.axis, args.height, args.length, args.radius, mech=mech)
     start = time.perf_counter()
@@ -96,7 +96,7 @@ def _plan(args: argparse.Namespace, mech) -> int:
     }
     written: list[str] = []
     if args.out:
-        with fails_as(f"cannot write to {args.out}"):
+        with writing_to(args.out):
             written = _write(args.out, result, samples)
     if args.json:
         print(json.dumps(summary))
@@ -131,7 +131,6 @@ def _write(out: str, result, samples) -> list[str]:
     from ..reports import plan_figures
     from ..reports.plots import save
 
-    os.makedirs(out, exist_ok=True)
     csv = os.path.join(out, "plan.csv")
     write(csv, samples.t, samples.q, samples.x, samples.tau, samples.qd, samples.qdd)
     files = [csv]
@@ -149,7 +148,7 @@ def _map(args: argparse.Namespace, mech) -> int:
     from ..planning import paths, plan
     from ..reports import plan_figures
     from ..reports.plots import save
-    from ._common import fails_as
+    from ._common import writing_to
 
     size = 41 if args.map_size is None else args.map_size
     p = mech.params
@@ -164,8 +163,7 @@ def _map(args: argparse.Namespace, mech) -> int:
     feasible = int(np.isfinite(m.times).sum())
     best = m.best() if feasible else None
     if args.out:
-        with fails_as(f"cannot write to {args.out}"):
-            os.makedirs(args.out, exist_ok=True)
+        with writing_to(args.out):
             uu, vv = np.meshgrid(m.u, m.v)
             with open(os.path.join(args.out, "map.csv"), "w", encoding="utf-8", newline="\n") as fh:
                 np.savetxt(fh, np.column_stack([uu.ravel(), vv.ravel(), m.times.ravel(), m.code.ravel()]),

@@ -26,13 +26,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..reports.reproduce import reproduce
-    from ._common import fails_as, load_params, refuse
+    from ._common import load_params, refuse, writing_to
 
     if args.no_plots:
         refuse(args, "with --no-plots", "format")
     params = load_params(args.params)
     sims = (1, 2) if args.sim == "all" else (int(args.sim),)
-    with fails_as(f"cannot write to {args.out}"):
+    with writing_to(args.out):
         summary = reproduce(args.out, params, sims=sims, plots=not args.no_plots, fmt=args.format or "png",
                             dt=args.dt)
     print(f"wrote {args.out}/report.md and summary.json in {summary['runtime_s']:.1f} s")

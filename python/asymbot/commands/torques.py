@@ -46,7 +46,7 @@ def run(args: argparse.Namespace) -> int:
     from ..motion.trajectory_csv import write
     from ..planning import limits
     from ..robot.mechanism import Mechanism
-    from ._common import fails_as, load_params, read_trajectory, refuse
+    from ._common import load_params, read_trajectory, refuse, writing
 
     params = load_params(args.params)
     if args.trajectory:
@@ -63,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
         unlimited = (math.inf, math.inf, math.inf)
         lim = limits.ActuatorLimits(effort=args.tau_max or unlimited, speed=args.qd_max or unlimited)
         report = limits.check(lim, qd, tau, t=t)
-    with fails_as(f"cannot write {args.out}"):
+    with writing(args.out):
         write(args.out, t, q, x, tau, qd, qdd)
     if report is None:
         return 0
