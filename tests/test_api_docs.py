@@ -68,8 +68,8 @@ def test_the_api_reference_builds_without_warnings_and_reaches_the_docs_pages(tm
     pages = sorted(p.stem for p in (ROOT / "docs").glob("*.md"))
     assert pages and all((out / "docs" / f"{p}.html").is_file() for p in pages)
     index = (out / "index.html").read_text(encoding="utf-8")
-    for module in ("asymbot", "asymbot.trajectories", "asymbot.trajectory_csv", "asymbot.params", "asymbot_rs",
-                   *(f"docs.{p}" for p in pages)):
+    layers = ("asymbot.motion.trajectories", "asymbot.motion.trajectory_csv", "asymbot.robot.params")
+    for module in ("asymbot", *layers, "asymbot_rs", *(f"docs.{p}" for p in pages)):
         assert f">{module}<" in index, module
     home = (out / "asymbot.html").read_text(encoding="utf-8")
     assert all(f'href="docs/{p}.html"' in home for p in pages)  # the package page links every page

@@ -173,9 +173,9 @@ def test_cycle_time_metric_plugs_in_when_the_planner_exists(task, monkeypatch) -
 
     fakes = {"plan": types.SimpleNamespace(time_optimal=time_optimal),
              "paths": types.SimpleNamespace(adept_cycle=lambda **kw: kw)}
-    for name, fake in fakes.items():  # as a module and as the package's attribute, once the planner is there
-        monkeypatch.setitem(sys.modules, f"asymbot.{name}", fake)
-        monkeypatch.setattr(asymbot, name, fake, raising=False)
+    for name, fake in fakes.items():  # as a module and as the planning layer's attribute
+        monkeypatch.setitem(sys.modules, f"asymbot.planning.{name}", fake)
+        monkeypatch.setattr(asymbot.planning, name, fake, raising=False)
     assert task.plans_cycle_time and metrics.cycle_time_metrics in design.metric_functions(task)
     cols = design.evaluate_many([task.reference(), task.design({"a1": 0.27})], task)
     np.testing.assert_array_equal(cols["cycle_time"], [0.5, np.nan])
