@@ -1,4 +1,4 @@
-"""Physics tests of the pure-numpy reference (python/asymbot/reference.py).
+"""Physics tests of the pure-numpy reference (python/asymbot/reference/).
 
 Every check is against something the reference does not use to compute τ: finite differences
 of its own kinematics, the energy balance τ·q̇ = d/dt(T + V) and Lagrange's equations with T
