@@ -209,3 +209,23 @@ def test_the_documented_paths_are_their_layer_modules() -> None:
     for old, new in MOVED.items():
         assert old not in PARSED and new in PARSED, (old, new)
         assert importlib.import_module(old) is importlib.import_module(new), old
+
+
+#: The layers, lowest first, as the package docstring lists them: a module imports none of a
+#: later layer (the top-level modules, the reference and the applications' own files aside).
+LAYERS = ("robot", "motion", "planning", "analysis", "export", "controllers", "identify", "reports", "design",
+          "commands")
+
+
+def test_no_layer_imports_a_later_one() -> None:
+    rank = {layer: i for i, layer in enumerate(LAYERS)}
+    assert set(rank) == {n.split(".")[1] for n, (_, is_pkg) in PARSED.items() if is_pkg and n.count(".") == 1} - {
+        "reference"}
+
+    def layer(name: str) -> str | None:
+        parts = name.split(".")
+        return parts[1] if len(parts) > 1 and parts[1] in rank else None
+
+    up = sorted(f"{a} -> {d}" for a, deps in graph(PARSED).items() for d in deps
+                if layer(a) and layer(d) and rank[layer(d)] > rank[layer(a)])
+    assert up == []

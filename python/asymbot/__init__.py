@@ -7,12 +7,14 @@ only those above it in this list:
   the cut tree for multibody tools, the model names and the errors;
 * :mod:`asymbot.motion` -- the paper's simulations, trajectories, trajectory files;
 * :mod:`asymbot.planning` -- actuator limits, paths, time-optimal plans, minimum-effort moves;
-* :mod:`asymbot.controllers` -- computed-torque tracking and model predictive control;
 * :mod:`asymbot.analysis` -- workspace and singularity maps, cross-validation against Pinocchio;
-* the applications :mod:`asymbot.identify` (masses, inertias and friction of a real robot; needs
-  scipy: import it explicitly), :mod:`asymbot.design` (design exploration) and
-  :mod:`asymbot.export` (MJCF, URDF);
+* :mod:`asymbot.export` -- the robot for MuJoCo (MJCF), Pinocchio and ROS (URDF);
+* :mod:`asymbot.controllers` -- computed-torque tracking and model predictive control (whose
+  plant may be the exported MuJoCo model);
+* :mod:`asymbot.identify` -- the masses, inertias and friction of a real robot (needs scipy:
+  import it explicitly);
 * :mod:`asymbot.reports` -- figures, the animation, the reproduction of the paper's results;
+* :mod:`asymbot.design` -- design exploration (its figures drawn with the reports' helpers);
 * :mod:`asymbot.commands` and :mod:`asymbot.cli` -- the ``asymbot`` command.
 
 The pure-numpy reference :mod:`asymbot.reference` is the independent test oracle: nothing in the

@@ -286,7 +286,7 @@ def plot(result: MinEffort, path: str | None = None, finite_difference: MinEffor
     the matplotlib Figure; writes it to ``path`` when given. Uses no pyplot state."""
     from matplotlib.figure import Figure
 
-    from ..reports.plots import TAU_LABELS
+    from ..robot.types import TAU_LABELS
 
     fig = Figure(figsize=(11.0, 6.5), layout="constrained")
     axes = fig.subplots(2, 2)

@@ -31,12 +31,11 @@ import numpy as np
 
 from ..robot import multibody
 from ..robot.params import Params
-from ..robot.types import Model
+from ..robot.types import TAU_LABELS, Model
 
 #: Output formats by file extension.
 FORMATS = (".gif", ".mp4", ".html")
 #: Symbol and unit of each actuator effort.
-TAU_LABELS = (("τ1", "N"), ("τ2", "N·m"), ("τ3", "N·m"))
 #: Colour of each kind of segment (matplotlib and the page).
 COLOURS = {"bar": "#3366cc", "platform": "#b22222", "slide": "#888888", "base": "#555555"}
 #: Colour of the joints and of the end-effector trace.

@@ -9,7 +9,8 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..planning.plan import ACTIVE, CycleMap, Plan, PlanSamples
-from .plots import TAU_LABELS, new_figure
+from ..robot.types import TAU_LABELS
+from .plots import new_figure
 
 #: Colours of the active constraints (effort, rate, acceleration of actuators 1-3).
 _ACTIVE_COLOURS = ("C0", "C1", "C2", "C4", "C5", "C6", "C7", "C8", "C9")

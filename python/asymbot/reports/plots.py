@@ -18,10 +18,9 @@ from matplotlib.figure import Figure
 from ..analysis.validate import PinocchioTorques
 from ..motion.paper import Simulation, relative_difference
 from ..robot.params import Params
-from ..robot.types import Model
+from ..robot.types import TAU_LABELS, Model
 
 #: Symbol and unit of each actuator effort.
-TAU_LABELS = (("τ1", "N"), ("τ2", "N·m"), ("τ3", "N·m"))
 MODEL_NAMES = {"lumped": "lumped masses", "distributed": "distributed masses"}
 
 

@@ -16,6 +16,10 @@ if MODELS != get_args(Model):  # the type above must follow the core
     raise ImportError(f"asymbot.types.Model {get_args(Model)} does not match the core's models {MODELS}")
 
 
+#: The three actuator efforts: (symbol, SI unit), τ1 a force, τ2 and τ3 torques.
+TAU_LABELS = (("τ1", "N"), ("τ2", "N·m"), ("τ3", "N·m"))
+
+
 def check_model(model: object) -> Model:
     """``model`` itself if it names a mass model, else ``ValueError``."""
     if not isinstance(model, str) or model not in MODELS:
