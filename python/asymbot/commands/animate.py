@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..types import MODELS
+from ..robot.types import MODELS
 from ._common import positive
 
 
@@ -37,17 +37,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .. import animation
-    from ._common import CommandError, fails_as, load_params
+    from ..reports import animation
+    from ._common import CommandError, load_params, reading, writing
 
     params = load_params(args.params)
     if args.trajectory:
-        with fails_as(f"cannot read {args.trajectory}"):
+        with reading(args.trajectory):
             sc = animation.trajectory_scene(args.trajectory, params, args.model, args.fps, args.speed)
     else:
         sc = animation.simulation_scene(args.sim or 2, params, args.model, args.fps, args.speed)
     try:
-        with fails_as(f"cannot write {args.out}"):
+        with writing(args.out):
             animation.write(sc, args.out, args.fps)
     except animation.WriterUnavailableError as exc:  # ffmpeg (three.js: its extra, at the top level)
         raise CommandError(str(exc)) from exc

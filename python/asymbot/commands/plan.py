@@ -11,7 +11,7 @@ import time
 
 import numpy as np
 
-from ..types import MODELS
+from ..robot.types import MODELS
 from ._common import count, limit, position, positive
 
 
@@ -57,7 +57,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..mechanism import Mechanism
+    from ..robot.mechanism import Mechanism
     from ._common import CommandError, load_params, refuse
 
     if args.map:
@@ -78,8 +78,8 @@ def _limits(args: argparse.Namespace) -> dict:
 
 
 def _plan(args: argparse.Namespace, mech) -> int:
-    from .. import paths, plan
-    from ._common import fails_as
+    from ..planning import paths, plan
+    from ._common import writing_to
 
     path = paths.adept_cycle(args.at, args.axis, args.height, args.length, args.radius, mech=mech)
     start = time.perf_counter()
@@ -96,7 +96,7 @@ def _plan(args: argparse.Namespace, mech) -> int:
     }
     written: list[str] = []
     if args.out:
-        with fails_as(f"cannot write to {args.out}"):
+        with writing_to(args.out):
             written = _write(args.out, result, samples)
     if args.json:
         print(json.dumps(summary))
@@ -127,11 +127,10 @@ def _plan(args: argparse.Namespace, mech) -> int:
 
 
 def _write(out: str, result, samples) -> list[str]:
-    from .. import plan_figures
-    from ..plots import save
-    from ..trajectory_csv import write
+    from ..motion.trajectory_csv import write
+    from ..reports import plan_figures
+    from ..reports.plots import save
 
-    os.makedirs(out, exist_ok=True)
     csv = os.path.join(out, "plan.csv")
     write(csv, samples.t, samples.q, samples.x, samples.tau, samples.qd, samples.qdd)
     files = [csv]
@@ -146,9 +145,10 @@ def _write(out: str, result, samples) -> list[str]:
 
 
 def _map(args: argparse.Namespace, mech) -> int:
-    from .. import paths, plan, plan_figures
-    from ..plots import save
-    from ._common import fails_as
+    from ..planning import paths, plan
+    from ..reports import plan_figures
+    from ..reports.plots import save
+    from ._common import writing_to
 
     size = 41 if args.map_size is None else args.map_size
     p = mech.params
@@ -163,8 +163,7 @@ def _map(args: argparse.Namespace, mech) -> int:
     feasible = int(np.isfinite(m.times).sum())
     best = m.best() if feasible else None
     if args.out:
-        with fails_as(f"cannot write to {args.out}"):
-            os.makedirs(args.out, exist_ok=True)
+        with writing_to(args.out):
             uu, vv = np.meshgrid(m.u, m.v)
             with open(os.path.join(args.out, "map.csv"), "w", encoding="utf-8", newline="\n") as fh:
                 np.savetxt(fh, np.column_stack([uu.ravel(), vv.ravel(), m.times.ravel(), m.code.ravel()]),

@@ -7,8 +7,8 @@ import argparse
 import math
 import sys
 
-from ..trajectory_csv import HEADER
-from ..types import MODELS
+from ..motion.trajectory_csv import HEADER
+from ..robot.types import MODELS
 from ._common import limit, positive
 
 __all__ = ["HEADER", "register", "run"]
@@ -42,11 +42,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .. import limits
-    from ..mechanism import Mechanism
-    from ..paper import simulation
-    from ..trajectory_csv import write
-    from ._common import fails_as, load_params, read_trajectory, refuse
+    from ..motion.paper import simulation
+    from ..motion.trajectory_csv import write
+    from ..planning import limits
+    from ..robot.mechanism import Mechanism
+    from ._common import load_params, read_trajectory, refuse, writing
 
     params = load_params(args.params)
     if args.trajectory:
@@ -63,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
         unlimited = (math.inf, math.inf, math.inf)
         lim = limits.ActuatorLimits(effort=args.tau_max or unlimited, speed=args.qd_max or unlimited)
         report = limits.check(lim, qd, tau, t=t)
-    with fails_as(f"cannot write {args.out}"):
+    with writing(args.out):
         write(args.out, t, q, x, tau, qd, qdd)
     if report is None:
         return 0
