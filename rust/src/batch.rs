@@ -20,17 +20,12 @@ use core::marker::PhantomData;
 
 use nalgebra::Vector3;
 
-use crate::dynamics::Model;
 use crate::error::{BatchError, Error, ErrorCode, Input};
 use crate::kinematics::{self, Assembly, Branch, Configuration, Fk};
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 use crate::lanes::{F4Avx, F8Avx512, Pair};
 use crate::lanes::{Lanes, F4};
-use crate::mechanism::{
-    BiasForces, Branches, DynamicsTerms, ForwardDynamics, ForwardDynamicsDerivatives, GravityForces, InverseDynamics,
-    InverseDynamicsDerivatives, Jacobians, JointAccelerations, JointRates, Kernel, KinematicsDerivativesKernel,
-    Margins, MassMatrix, Mechanism, Motion, Position, RegressorKernel, TaskJacobian,
-};
+use crate::mechanism::{Kernel, Mechanism};
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 use crate::simd::{Avx2, Avx512};
 use crate::simd::{Baseline, Isa, Job, Level};
@@ -389,9 +384,9 @@ impl Mechanism {
         }
     }
 
-    /// Runs `kernel` over a batch into the `K` outputs of its [`Kernel::WIDTHS`] (see
-    /// [`Mechanism::dispatch`]).
-    fn batch<Kn, const NI: usize, const W: usize, const K: usize>(
+    /// Runs `kernel` over a batch into the `K` outputs of its widths (see
+    /// [`Mechanism::dispatch`]): the body of every `*_batch` method of the call table.
+    pub(crate) fn batch<Kn, const NI: usize, const W: usize, const K: usize>(
         &self,
         kernel: &Kn,
         inputs: [&[f64]; NI],
@@ -494,26 +489,6 @@ impl Mechanism {
         true
     }
 
-    /// Batched [`Mechanism::forward_kinematics`]: q (3N) → x (3N).
-    pub fn forward_kinematics_batch(
-        &self,
-        q: &[f64],
-        x: &mut [f64],
-        on_error: OnError<'_>,
-    ) -> Result<usize, BatchError> {
-        self.batch(&Position, [q], [x], on_error)
-    }
-
-    /// Batched [`Mechanism::forward_kinematics_motion`]: (q, q̇, q̈) → (x, ẋ, ẍ).
-    pub fn forward_kinematics_motion_batch(
-        &self,
-        [q, qd, qdd]: [&[f64]; 3],
-        outs: [&mut [f64]; 3],
-        on_error: OnError<'_>,
-    ) -> Result<usize, BatchError> {
-        self.batch(&Motion, [q, qd, qdd], outs, on_error)
-    }
-
     /// Batched [`Mechanism::inverse_kinematics_in`]: x (3N) → q (3N).
     pub fn inverse_kinematics_batch(
         &self,
@@ -541,11 +516,6 @@ impl Mechanism {
         assert!(branch.len() == 1 || 3 * branch.len() == x.len(), "one branch, or one per sample");
         let rows = InverseKinematicsRows { mechanism: self, x, branch, assembly };
         self.dispatch(&rows, [x], [q], &[3], "x", on_error)
-    }
-
-    /// Batched [`Mechanism::branches`]: q (3N) → the signs of J_q22, J_q33 and det Jx (3N).
-    pub fn branches_batch(&self, q: &[f64], signs: &mut [f64], on_error: OnError<'_>) -> Result<usize, BatchError> {
-        self.batch(&Branches, [q], [signs], on_error)
     }
 
     /// Batched [`Mechanism::branches_at`]: (q, x) (3N each) → signs (3N), one sample at a time.
@@ -585,159 +555,5 @@ impl Mechanism {
             NoGroups,
             |i| self.margins_at(&row(q, i), &row(x, i)),
         )
-    }
-
-    /// Batched [`Mechanism::jacobians`]: q (3N) → Jx, Jq (9N each, row-major 3×3 blocks).
-    pub fn jacobians_batch(
-        &self,
-        q: &[f64],
-        jx: &mut [f64],
-        jq: &mut [f64],
-        on_error: OnError<'_>,
-    ) -> Result<usize, BatchError> {
-        self.batch(&Jacobians, [q], [jx, jq], on_error)
-    }
-
-    /// Batched [`Mechanism::margins`]: q (3N) → margins (4N: det Jx/a2², J_q22/(a1·a2),
-    /// J_q33/(a1·a2), sin θ_H per sample).
-    pub fn margins_batch(&self, q: &[f64], margins: &mut [f64], on_error: OnError<'_>) -> Result<usize, BatchError> {
-        self.batch(&Margins, [q], [margins], on_error)
-    }
-
-    /// Batched [`Mechanism::inverse_dynamics`]: (q, q̇, q̈) → τ (3N).
-    pub fn inverse_dynamics_batch(
-        &self,
-        model: Model,
-        [q, qd, qdd]: [&[f64]; 3],
-        tau: &mut [f64],
-        on_error: OnError<'_>,
-    ) -> Result<usize, BatchError> {
-        self.batch(&InverseDynamics(model), [q, qd, qdd], [tau], on_error)
-    }
-
-    /// Batched [`Mechanism::regressor`]: (q, q̇, q̈) → Y (48N, row-major 3 × 16 blocks).
-    pub fn regressor_batch(
-        &self,
-        model: Model,
-        [q, qd, qdd]: [&[f64]; 3],
-        y: &mut [f64],
-        on_error: OnError<'_>,
-    ) -> Result<usize, BatchError> {
-        self.batch(&RegressorKernel(model), [q, qd, qdd], [y], on_error)
-    }
-
-    /// Batched [`Mechanism::task_jacobian`]: q (3N) → J (9N, row-major 3×3 blocks).
-    pub fn task_jacobian_batch(&self, q: &[f64], j: &mut [f64], on_error: OnError<'_>) -> Result<usize, BatchError> {
-        self.batch(&TaskJacobian, [q], [j], on_error)
-    }
-
-    /// Batched [`Mechanism::joint_rates`]: (q, ẋ) → q̇ (3N).
-    pub fn joint_rates_batch(
-        &self,
-        [q, xd]: [&[f64]; 2],
-        qd: &mut [f64],
-        on_error: OnError<'_>,
-    ) -> Result<usize, BatchError> {
-        self.batch(&JointRates, [q, xd], [qd], on_error)
-    }
-
-    /// Batched [`Mechanism::joint_accelerations`]: (q, q̇, ẍ) → q̈ (3N).
-    pub fn joint_accelerations_batch(
-        &self,
-        [q, qd, xdd]: [&[f64]; 3],
-        qdd: &mut [f64],
-        on_error: OnError<'_>,
-    ) -> Result<usize, BatchError> {
-        self.batch(&JointAccelerations, [q, qd, xdd], [qdd], on_error)
-    }
-
-    /// Batched [`Mechanism::dynamics_terms`]: (q, q̇) → M (9N), h (3N).
-    pub fn dynamics_terms_batch(
-        &self,
-        model: Model,
-        [q, qd]: [&[f64]; 2],
-        [m, h]: [&mut [f64]; 2],
-        on_error: OnError<'_>,
-    ) -> Result<usize, BatchError> {
-        self.batch(&DynamicsTerms(model), [q, qd], [m, h], on_error)
-    }
-
-    /// Batched [`Mechanism::mass_matrix`]: q (3N) → M (9N, row-major 3×3 blocks).
-    pub fn mass_matrix_batch(
-        &self,
-        model: Model,
-        q: &[f64],
-        m: &mut [f64],
-        on_error: OnError<'_>,
-    ) -> Result<usize, BatchError> {
-        self.batch(&MassMatrix(model), [q], [m], on_error)
-    }
-
-    /// Batched [`Mechanism::bias_forces`]: (q, q̇) → h (3N).
-    pub fn bias_forces_batch(
-        &self,
-        model: Model,
-        [q, qd]: [&[f64]; 2],
-        h: &mut [f64],
-        on_error: OnError<'_>,
-    ) -> Result<usize, BatchError> {
-        self.batch(&BiasForces(model), [q, qd], [h], on_error)
-    }
-
-    /// Batched [`Mechanism::gravity_forces`]: q (3N) → G (3N).
-    pub fn gravity_forces_batch(
-        &self,
-        model: Model,
-        q: &[f64],
-        g: &mut [f64],
-        on_error: OnError<'_>,
-    ) -> Result<usize, BatchError> {
-        self.batch(&GravityForces(model), [q], [g], on_error)
-    }
-
-    /// Batched [`Mechanism::forward_dynamics`]: (q, q̇, τ) → q̈ (3N).
-    pub fn forward_dynamics_batch(
-        &self,
-        model: Model,
-        [q, qd, tau]: [&[f64]; 3],
-        qdd: &mut [f64],
-        on_error: OnError<'_>,
-    ) -> Result<usize, BatchError> {
-        self.batch(&ForwardDynamics(model), [q, qd, tau], [qdd], on_error)
-    }
-
-    /// Batched [`Mechanism::inverse_dynamics_derivatives`]: (q, q̇, q̈) → ∂τ/∂q, ∂τ/∂q̇,
-    /// ∂τ/∂q̈ (9N each, row-major 3×3 blocks).
-    pub fn inverse_dynamics_derivatives_batch(
-        &self,
-        model: Model,
-        [q, qd, qdd]: [&[f64]; 3],
-        outs: [&mut [f64]; 3],
-        on_error: OnError<'_>,
-    ) -> Result<usize, BatchError> {
-        self.batch(&InverseDynamicsDerivatives(model), [q, qd, qdd], outs, on_error)
-    }
-
-    /// Batched [`Mechanism::forward_dynamics_derivatives`]: (q, q̇, τ) → ∂q̈/∂q, ∂q̈/∂q̇,
-    /// ∂q̈/∂τ (9N each, row-major 3×3 blocks).
-    pub fn forward_dynamics_derivatives_batch(
-        &self,
-        model: Model,
-        [q, qd, tau]: [&[f64]; 3],
-        outs: [&mut [f64]; 3],
-        on_error: OnError<'_>,
-    ) -> Result<usize, BatchError> {
-        self.batch(&ForwardDynamicsDerivatives(model), [q, qd, tau], outs, on_error)
-    }
-
-    /// Batched [`Mechanism::kinematics_derivatives`]: (q, q̇, q̈) → ∂x/∂q, ∂ẋ/∂q, ∂ẋ/∂q̇,
-    /// ∂ẍ/∂q, ∂ẍ/∂q̇, ∂ẍ/∂q̈ (9N each, row-major 3×3 blocks).
-    pub fn kinematics_derivatives_batch(
-        &self,
-        [q, qd, qdd]: [&[f64]; 3],
-        outs: [&mut [f64]; 6],
-        on_error: OnError<'_>,
-    ) -> Result<usize, BatchError> {
-        self.batch(&KinematicsDerivativesKernel, [q, qd, qdd], outs, on_error)
     }
 }

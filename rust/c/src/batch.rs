@@ -15,8 +15,8 @@ use std::ffi::c_int;
 
 use asymbot::Assembly;
 
-use crate::boundary::to_model;
 use crate::mechanism::AsymbotMechanism;
+use crate::table;
 
 /// `asymbot_forward_kinematics` of n samples: q (3n) → x (3n).
 #[no_mangle]
@@ -27,7 +27,7 @@ pub unsafe extern "C" fn asymbot_forward_kinematics_batch(
     x: *mut f64,
     codes: *mut u8,
 ) -> c_int {
-    batch!(m, n, [q: 3] -> [x: 3], codes, e => m.forward_kinematics_batch(q, x, e))
+    unsafe { table::forward_kinematics_batch(call!(), m, n, [q], [x], codes) }
 }
 
 /// `asymbot_forward_kinematics_motion` of n samples: (q, q̇, q̈) → (x, ẋ, ẍ), 3n each.
@@ -43,7 +43,7 @@ pub unsafe extern "C" fn asymbot_forward_kinematics_motion_batch(
     xdd: *mut f64,
     codes: *mut u8,
 ) -> c_int {
-    batch!(m, n, [q: 3, qd: 3, qdd: 3] -> [x: 3, xd: 3, xdd: 3], codes, e => m.forward_kinematics_motion_batch([q, qd, qdd], [x, xd, xdd], e))
+    unsafe { table::forward_kinematics_motion_batch(call!(), m, n, [q, qd, qdd], [x, xd, xdd], codes) }
 }
 
 /// `asymbot_inverse_kinematics` of n samples: x (3n) → q (3n).
@@ -68,7 +68,7 @@ pub unsafe extern "C" fn asymbot_jacobians_batch(
     Jq: *mut f64,
     codes: *mut u8,
 ) -> c_int {
-    batch!(m, n, [q: 3] -> [Jx: 9, Jq: 9], codes, e => m.jacobians_batch(q, Jx, Jq, e))
+    unsafe { table::jacobians_batch(call!(), m, n, [q], [Jx, Jq], codes) }
 }
 
 /// `asymbot_margins` of n samples: q (3n) → margins (4n).
@@ -80,7 +80,7 @@ pub unsafe extern "C" fn asymbot_margins_batch(
     margins: *mut f64,
     codes: *mut u8,
 ) -> c_int {
-    batch!(m, n, [q: 3] -> [margins: 4], codes, e => m.margins_batch(q, margins, e))
+    unsafe { table::margins_batch(call!(), m, n, [q], [margins], codes) }
 }
 
 /// `asymbot_task_jacobian` of n samples: q (3n) → J (9n).
@@ -92,7 +92,7 @@ pub unsafe extern "C" fn asymbot_task_jacobian_batch(
     J: *mut f64,
     codes: *mut u8,
 ) -> c_int {
-    batch!(m, n, [q: 3] -> [J: 9], codes, e => m.task_jacobian_batch(q, J, e))
+    unsafe { table::task_jacobian_batch(call!(), m, n, [q], [J], codes) }
 }
 
 /// `asymbot_joint_rates` of n samples: (q, ẋ) → q̇ (3n).
@@ -105,7 +105,7 @@ pub unsafe extern "C" fn asymbot_joint_rates_batch(
     qd: *mut f64,
     codes: *mut u8,
 ) -> c_int {
-    batch!(m, n, [q: 3, xd: 3] -> [qd: 3], codes, e => m.joint_rates_batch([q, xd], qd, e))
+    unsafe { table::joint_rates_batch(call!(), m, n, [q, xd], [qd], codes) }
 }
 
 /// `asymbot_joint_accelerations` of n samples: (q, q̇, ẍ) → q̈ (3n).
@@ -119,7 +119,7 @@ pub unsafe extern "C" fn asymbot_joint_accelerations_batch(
     qdd: *mut f64,
     codes: *mut u8,
 ) -> c_int {
-    batch!(m, n, [q: 3, qd: 3, xdd: 3] -> [qdd: 3], codes, e => m.joint_accelerations_batch([q, qd, xdd], qdd, e))
+    unsafe { table::joint_accelerations_batch(call!(), m, n, [q, qd, xdd], [qdd], codes) }
 }
 
 /// `asymbot_inverse_dynamics` of n samples: (q, q̇, q̈) → τ (3n).
@@ -134,7 +134,7 @@ pub unsafe extern "C" fn asymbot_inverse_dynamics_batch(
     tau: *mut f64,
     codes: *mut u8,
 ) -> c_int {
-    batch!(m, n, [q: 3, qd: 3, qdd: 3] -> [tau: 3], codes, e => m.inverse_dynamics_batch(to_model(model)?, [q, qd, qdd], tau, e))
+    unsafe { table::inverse_dynamics_batch(call!(), m, model, n, [q, qd, qdd], [tau], codes) }
 }
 
 /// `asymbot_forward_dynamics` of n samples: (q, q̇, τ) → q̈ (3n).
@@ -149,7 +149,7 @@ pub unsafe extern "C" fn asymbot_forward_dynamics_batch(
     qdd: *mut f64,
     codes: *mut u8,
 ) -> c_int {
-    batch!(m, n, [q: 3, qd: 3, tau: 3] -> [qdd: 3], codes, e => m.forward_dynamics_batch(to_model(model)?, [q, qd, tau], qdd, e))
+    unsafe { table::forward_dynamics_batch(call!(), m, model, n, [q, qd, tau], [qdd], codes) }
 }
 
 /// `asymbot_mass_matrix` of n samples: q (3n) → M (9n).
@@ -162,7 +162,7 @@ pub unsafe extern "C" fn asymbot_mass_matrix_batch(
     M: *mut f64,
     codes: *mut u8,
 ) -> c_int {
-    batch!(m, n, [q: 3] -> [M: 9], codes, e => m.mass_matrix_batch(to_model(model)?, q, M, e))
+    unsafe { table::mass_matrix_batch(call!(), m, model, n, [q], [M], codes) }
 }
 
 /// `asymbot_bias_forces` of n samples: (q, q̇) → h (3n).
@@ -176,7 +176,7 @@ pub unsafe extern "C" fn asymbot_bias_forces_batch(
     h: *mut f64,
     codes: *mut u8,
 ) -> c_int {
-    batch!(m, n, [q: 3, qd: 3] -> [h: 3], codes, e => m.bias_forces_batch(to_model(model)?, [q, qd], h, e))
+    unsafe { table::bias_forces_batch(call!(), m, model, n, [q, qd], [h], codes) }
 }
 
 /// `asymbot_gravity_forces` of n samples: q (3n) → G (3n).
@@ -189,7 +189,7 @@ pub unsafe extern "C" fn asymbot_gravity_forces_batch(
     G: *mut f64,
     codes: *mut u8,
 ) -> c_int {
-    batch!(m, n, [q: 3] -> [G: 3], codes, e => m.gravity_forces_batch(to_model(model)?, q, G, e))
+    unsafe { table::gravity_forces_batch(call!(), m, model, n, [q], [G], codes) }
 }
 
 /// `asymbot_dynamics_terms` of n samples: (q, q̇) → M (9n), h (3n).
@@ -204,7 +204,7 @@ pub unsafe extern "C" fn asymbot_dynamics_terms_batch(
     h: *mut f64,
     codes: *mut u8,
 ) -> c_int {
-    batch!(m, n, [q: 3, qd: 3] -> [M: 9, h: 3], codes, e => m.dynamics_terms_batch(to_model(model)?, [q, qd], [M, h], e))
+    unsafe { table::dynamics_terms_batch(call!(), m, model, n, [q, qd], [M, h], codes) }
 }
 
 /// `asymbot_inverse_dynamics_derivatives` of n samples: (q, q̇, q̈) → ∂τ/∂q, ∂τ/∂q̇, ∂τ/∂q̈ (9n each).
@@ -221,7 +221,17 @@ pub unsafe extern "C" fn asymbot_inverse_dynamics_derivatives_batch(
     dtau_dqdd: *mut f64,
     codes: *mut u8,
 ) -> c_int {
-    batch!(m, n, [q: 3, qd: 3, qdd: 3] -> [dtau_dq: 9, dtau_dqd: 9, dtau_dqdd: 9], codes, e => m.inverse_dynamics_derivatives_batch(to_model(model)?, [q, qd, qdd], [dtau_dq, dtau_dqd, dtau_dqdd], e))
+    unsafe {
+        table::inverse_dynamics_derivatives_batch(
+            call!(),
+            m,
+            model,
+            n,
+            [q, qd, qdd],
+            [dtau_dq, dtau_dqd, dtau_dqdd],
+            codes,
+        )
+    }
 }
 
 /// `asymbot_forward_dynamics_derivatives` of n samples: (q, q̇, τ) → ∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂τ (9n each).
@@ -238,5 +248,15 @@ pub unsafe extern "C" fn asymbot_forward_dynamics_derivatives_batch(
     dqdd_dtau: *mut f64,
     codes: *mut u8,
 ) -> c_int {
-    batch!(m, n, [q: 3, qd: 3, tau: 3] -> [dqdd_dq: 9, dqdd_dqd: 9, dqdd_dtau: 9], codes, e => m.forward_dynamics_derivatives_batch(to_model(model)?, [q, qd, tau], [dqdd_dq, dqdd_dqd, dqdd_dtau], e))
+    unsafe {
+        table::forward_dynamics_derivatives_batch(
+            call!(),
+            m,
+            model,
+            n,
+            [q, qd, tau],
+            [dqdd_dq, dqdd_dqd, dqdd_dtau],
+            codes,
+        )
+    }
 }

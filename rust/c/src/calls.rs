@@ -8,13 +8,13 @@
 
 use std::ffi::c_int;
 
-use crate::boundary::to_model;
 use crate::mechanism::AsymbotMechanism;
+use crate::table;
 
 /// Forward kinematics: the platform position x(q), in the working mode (det Jx > 0).
 #[no_mangle]
 pub unsafe extern "C" fn asymbot_forward_kinematics(m: *const AsymbotMechanism, q: *const f64, x: *mut f64) -> c_int {
-    scalar!(m, [q] -> [x], m.forward_kinematics(&q))
+    unsafe { table::forward_kinematics(call!(), m, [q], [x]) }
 }
 
 /// Forward kinematics with rates: x, ẋ and ẍ from (q, q̇, q̈) (eq. 2 and its time derivative).
@@ -28,7 +28,7 @@ pub unsafe extern "C" fn asymbot_forward_kinematics_motion(
     xd: *mut f64,
     xdd: *mut f64,
 ) -> c_int {
-    scalar!(m, [q, qd, qdd] -> [x, xd, xdd], m.forward_kinematics_motion(&q, &qd, &qdd))
+    unsafe { table::forward_kinematics_motion(call!(), m, [q, qd, qdd], [x, xd, xdd]) }
 }
 
 /// Inverse kinematics: q(x) on the elbow branch of the home pose, angles in (−π, π];
@@ -46,20 +46,20 @@ pub unsafe extern "C" fn asymbot_jacobians(
     Jx: *mut f64,
     Jq: *mut f64,
 ) -> c_int {
-    scalar!(m, [q] -> [Jx, Jq], m.jacobians(&q))
+    unsafe { table::jacobians(call!(), m, [q], [Jx, Jq]) }
 }
 
 /// The normalized singularity margins at q (4 values): det Jx/a2² (signed), J_q22/(a1 a2),
 /// J_q33/(a1 a2) and the parallelogram's sin θ_H.
 #[no_mangle]
 pub unsafe extern "C" fn asymbot_margins(m: *const AsymbotMechanism, q: *const f64, margins: *mut f64) -> c_int {
-    scalar!(m, [q] -> [margins], m.margins(&q))
+    unsafe { table::margins(call!(), m, [q], [margins]) }
 }
 
 /// The task Jacobian J = Jx⁻¹ Jq = ∂x/∂q at q (ẋ = J q̇).
 #[no_mangle]
 pub unsafe extern "C" fn asymbot_task_jacobian(m: *const AsymbotMechanism, q: *const f64, J: *mut f64) -> c_int {
-    scalar!(m, [q] -> [J], m.task_jacobian(&q))
+    unsafe { table::task_jacobian(call!(), m, [q], [J]) }
 }
 
 /// Joint rates q̇ = Jq⁻¹ Jx ẋ for the platform velocity ẋ at q; refuses an arm stretched or
@@ -71,7 +71,7 @@ pub unsafe extern "C" fn asymbot_joint_rates(
     xd: *const f64,
     qd: *mut f64,
 ) -> c_int {
-    scalar!(m, [q, xd] -> [qd], m.joint_rates(&q, &xd))
+    unsafe { table::joint_rates(call!(), m, [q, xd], [qd]) }
 }
 
 /// Joint accelerations q̈ for the platform acceleration ẍ at (q, q̇) (eq. 1 differentiated
@@ -84,7 +84,7 @@ pub unsafe extern "C" fn asymbot_joint_accelerations(
     xdd: *const f64,
     qdd: *mut f64,
 ) -> c_int {
-    scalar!(m, [q, qd, xdd] -> [qdd], m.joint_accelerations(&q, &qd, &xdd))
+    unsafe { table::joint_accelerations(call!(), m, [q, qd, xdd], [qdd]) }
 }
 
 /// Inverse dynamics τ(q, q̇, q̈) of the model `model` (eq. 6, appendix f1–f3 corrected).
@@ -97,7 +97,7 @@ pub unsafe extern "C" fn asymbot_inverse_dynamics(
     qdd: *const f64,
     tau: *mut f64,
 ) -> c_int {
-    scalar!(m, [q, qd, qdd] -> [tau], m.inverse_dynamics(to_model(model)?, &q, &qd, &qdd))
+    unsafe { table::inverse_dynamics(call!(), m, model, [q, qd, qdd], [tau]) }
 }
 
 /// Forward dynamics q̈ = M⁻¹(τ − h).
@@ -110,7 +110,7 @@ pub unsafe extern "C" fn asymbot_forward_dynamics(
     tau: *const f64,
     qdd: *mut f64,
 ) -> c_int {
-    scalar!(m, [q, qd, tau] -> [qdd], m.forward_dynamics(to_model(model)?, &q, &qd, &tau))
+    unsafe { table::forward_dynamics(call!(), m, model, [q, qd, tau], [qdd]) }
 }
 
 /// The joint-space mass matrix M(q), row-major (SPD; units mix kg, kg·m, kg·m²).
@@ -121,7 +121,7 @@ pub unsafe extern "C" fn asymbot_mass_matrix(
     q: *const f64,
     M: *mut f64,
 ) -> c_int {
-    scalar!(m, [q] -> [M], m.mass_matrix(to_model(model)?, &q))
+    unsafe { table::mass_matrix(call!(), m, model, [q], [M]) }
 }
 
 /// Bias forces h(q, q̇) = τ(q, q̇, 0).
@@ -133,7 +133,7 @@ pub unsafe extern "C" fn asymbot_bias_forces(
     qd: *const f64,
     h: *mut f64,
 ) -> c_int {
-    scalar!(m, [q, qd] -> [h], m.bias_forces(to_model(model)?, &q, &qd))
+    unsafe { table::bias_forces(call!(), m, model, [q, qd], [h]) }
 }
 
 /// Gravity forces G(q) = τ(q, 0, 0): what the actuators exert to hold the robot still.
@@ -144,7 +144,7 @@ pub unsafe extern "C" fn asymbot_gravity_forces(
     q: *const f64,
     G: *mut f64,
 ) -> c_int {
-    scalar!(m, [q] -> [G], m.gravity_forces(to_model(model)?, &q))
+    unsafe { table::gravity_forces(call!(), m, model, [q], [G]) }
 }
 
 /// M(q) and h(q, q̇) from one kinematics evaluation (τ = M q̈ + h).
@@ -157,7 +157,7 @@ pub unsafe extern "C" fn asymbot_dynamics_terms(
     M: *mut f64,
     h: *mut f64,
 ) -> c_int {
-    scalar!(m, [q, qd] -> [M, h], m.dynamics_terms(to_model(model)?, &q, &qd))
+    unsafe { table::dynamics_terms(call!(), m, model, [q, qd], [M, h]) }
 }
 
 /// The derivatives of the inverse dynamics at (q, q̇, q̈): ∂τ/∂q, ∂τ/∂q̇ and ∂τ/∂q̈ = M,
@@ -173,8 +173,7 @@ pub unsafe extern "C" fn asymbot_inverse_dynamics_derivatives(
     dtau_dqd: *mut f64,
     dtau_dqdd: *mut f64,
 ) -> c_int {
-    scalar!(m, [q, qd, qdd] -> [dtau_dq, dtau_dqd, dtau_dqdd],
-        m.inverse_dynamics_derivatives(to_model(model)?, &q, &qd, &qdd))
+    unsafe { table::inverse_dynamics_derivatives(call!(), m, model, [q, qd, qdd], [dtau_dq, dtau_dqd, dtau_dqdd]) }
 }
 
 /// The derivatives of the forward dynamics at (q, q̇, τ): ∂q̈/∂q, ∂q̈/∂q̇ and ∂q̈/∂τ = M⁻¹,
@@ -190,6 +189,5 @@ pub unsafe extern "C" fn asymbot_forward_dynamics_derivatives(
     dqdd_dqd: *mut f64,
     dqdd_dtau: *mut f64,
 ) -> c_int {
-    scalar!(m, [q, qd, tau] -> [dqdd_dq, dqdd_dqd, dqdd_dtau],
-        m.forward_dynamics_derivatives(to_model(model)?, &q, &qd, &tau))
+    unsafe { table::forward_dynamics_derivatives(call!(), m, model, [q, qd, tau], [dqdd_dq, dqdd_dqd, dqdd_dtau]) }
 }

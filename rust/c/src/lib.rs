@@ -6,7 +6,8 @@
 //!
 //! Each function is a thin line over the core: a scalar call is `boundary::scalar` (check
 //! the pointers, read the inputs, call the core's method, write the outputs), a batched call
-//! `boundary::batch` (check the buffers, call the core's batch). Every entry catches panics
+//! `boundary::batch` (check the buffers, call the core's batch), with the names and widths of
+//! the core's call table for the calls it holds (`table`). Every entry catches panics
 //! (`boundary::status`): nothing unwinds into C, and a caught panic is the status
 //! `ASYMBOT_STATUS_INTERNAL_ERROR`.
 //!
@@ -38,6 +39,7 @@ mod calls;
 mod control;
 mod mechanism;
 mod params;
+mod table;
 
 use std::ffi::{c_char, c_int};
 

@@ -2,9 +2,10 @@
 //! checks shapes, releases the GIL and calls the core; it holds no mathematics. The module
 //! stands on its own: it owns its exceptions and never imports the `asymbot` package.
 //!
-//! Layout: `convert` (arguments, outputs, errors), `params` (parameters from Python), and one
-//! file per class or algorithm, each with its own `#[pymethods]` block (pyo3's
-//! `multiple-pymethods`), so that a new algorithm binds itself in a new file.
+//! Layout: `convert` (arguments, outputs, errors), `params` (parameters from Python),
+//! `table` (a method for each line of the core's call table, `asymbot::for_each_call`), and
+//! one file per class or per method that is more than a call of the table, each with its own
+//! `#[pymethods]` block (pyo3's `multiple-pymethods`).
 
 // A method's parameters are its Python signature, one per argument and keyword.
 #![allow(clippy::too_many_arguments)]
@@ -12,16 +13,14 @@
 mod branches;
 mod control;
 mod convert;
-mod derivatives;
 mod mechanism;
 mod mpc;
 mod params;
 mod path;
 mod pickle;
 mod plan;
-mod regressor;
 mod simd;
-mod task_space;
+mod table;
 
 use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;

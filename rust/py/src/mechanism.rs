@@ -130,20 +130,6 @@ impl PyMechanism {
         })
     }
 
-    /// jacobians(q) -> (Jx, Jq) of eq. 2 (Jx ẋ = Jq q̇), each (3, 3) or (N, 3, 3).
-    #[pyo3(signature = (q, *, errors = "raise", out = None))]
-    fn jacobians<'py>(
-        &self,
-        py: Python<'py>,
-        q: ArrayIn<'py>,
-        errors: &str,
-        out: Option<Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let (m, errors) = (self.inner, parse_errors(errors)?);
-        let q = rows("q", &q)?;
-        call(py, &[&q], [&[3, 3]; 2], errors, out.as_ref(), |[jx, jq], e| m.jacobians_batch(&q.data, jx, jq, e))
-    }
-
     /// margins(q) -> (4,) or (N, 4): the normalized singularity margins det Jx/a2²
     /// (signed, > 0 in the working mode), J_q22/(a1 a2), J_q33/(a1 a2) (0 with an arm
     /// stretched or folded) and sin θ_H = √(a5² − x2²)/a5 (0 with the parallelogram flat or
@@ -171,94 +157,6 @@ impl PyMechanism {
             |q, o, e| m.margins_batch(q, o, e),
             |a, o, e| m.margins_at_batch(a, o, e),
         )
-    }
-
-    /// inverse_dynamics(q, qd, qdd, model="lumped") -> tau [N, N·m, N·m].
-    #[pyo3(signature = (q, qd, qdd, model = None, *, errors = "raise", out = None))]
-    fn inverse_dynamics<'py>(
-        &self,
-        py: Python<'py>,
-        q: ArrayIn<'py>,
-        qd: ArrayIn<'py>,
-        qdd: ArrayIn<'py>,
-        model: Option<Bound<'py, PyAny>>,
-        errors: &str,
-        out: Option<Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let (m, model, errors) = (self.inner, parse_model(model.as_ref(), Model::Lumped)?, parse_errors(errors)?);
-        let [q, qd, qdd] = rows_alike([("q", &q), ("qd", &qd), ("qdd", &qdd)])?;
-        call(py, &[&q, &qd, &qdd], [&[3]], errors, out.as_ref(), |[tau], e| {
-            m.inverse_dynamics_batch(model, [&q.data, &qd.data, &qdd.data], tau, e)
-        })
-    }
-
-    /// mass_matrix(q, model="lumped") -> M, (3, 3) or (N, 3, 3), symmetric positive definite.
-    #[pyo3(signature = (q, model = None, *, errors = "raise", out = None))]
-    fn mass_matrix<'py>(
-        &self,
-        py: Python<'py>,
-        q: ArrayIn<'py>,
-        model: Option<Bound<'py, PyAny>>,
-        errors: &str,
-        out: Option<Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let (m, model, errors) = (self.inner, parse_model(model.as_ref(), Model::Lumped)?, parse_errors(errors)?);
-        let q = rows("q", &q)?;
-        call(py, &[&q], [&[3, 3]], errors, out.as_ref(), |[mm], e| m.mass_matrix_batch(model, &q.data, mm, e))
-    }
-
-    /// bias_forces(q, qd, model="lumped") -> h = tau(q, qd, 0): gravity, Coriolis,
-    /// centrifugal and friction terms.
-    #[pyo3(signature = (q, qd, model = None, *, errors = "raise", out = None))]
-    fn bias_forces<'py>(
-        &self,
-        py: Python<'py>,
-        q: ArrayIn<'py>,
-        qd: ArrayIn<'py>,
-        model: Option<Bound<'py, PyAny>>,
-        errors: &str,
-        out: Option<Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let (m, model, errors) = (self.inner, parse_model(model.as_ref(), Model::Lumped)?, parse_errors(errors)?);
-        let [q, qd] = rows_alike([("q", &q), ("qd", &qd)])?;
-        call(py, &[&q, &qd], [&[3]], errors, out.as_ref(), |[h], e| {
-            m.bias_forces_batch(model, [&q.data, &qd.data], h, e)
-        })
-    }
-
-    /// gravity_forces(q, model="lumped") -> G = tau(q, 0, 0): the actuator forces that hold
-    /// the robot still.
-    #[pyo3(signature = (q, model = None, *, errors = "raise", out = None))]
-    fn gravity_forces<'py>(
-        &self,
-        py: Python<'py>,
-        q: ArrayIn<'py>,
-        model: Option<Bound<'py, PyAny>>,
-        errors: &str,
-        out: Option<Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let (m, model, errors) = (self.inner, parse_model(model.as_ref(), Model::Lumped)?, parse_errors(errors)?);
-        let q = rows("q", &q)?;
-        call(py, &[&q], [&[3]], errors, out.as_ref(), |[g], e| m.gravity_forces_batch(model, &q.data, g, e))
-    }
-
-    /// forward_dynamics(q, qd, tau, model="lumped") -> qdd = M⁻¹(tau − h).
-    #[pyo3(signature = (q, qd, tau, model = None, *, errors = "raise", out = None))]
-    fn forward_dynamics<'py>(
-        &self,
-        py: Python<'py>,
-        q: ArrayIn<'py>,
-        qd: ArrayIn<'py>,
-        tau: ArrayIn<'py>,
-        model: Option<Bound<'py, PyAny>>,
-        errors: &str,
-        out: Option<Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyAny>> {
-        let (m, model, errors) = (self.inner, parse_model(model.as_ref(), Model::Lumped)?, parse_errors(errors)?);
-        let [q, qd, tau] = rows_alike([("q", &q), ("qd", &qd), ("tau", &tau)])?;
-        call(py, &[&q, &qd, &tau], [&[3]], errors, out.as_ref(), |[qdd], e| {
-            m.forward_dynamics_batch(model, [&q.data, &qd.data, &tau.data], qdd, e)
-        })
     }
 
     /// simulate(q0, qd0, tau, dt, model="lumped") -> (q, qd, residual): the plant under the
