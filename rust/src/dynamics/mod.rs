@@ -20,9 +20,6 @@ pub mod derivatives;
 mod distributed;
 mod friction;
 mod lumped;
-// the efforts along a path, for the planner (which needs std)
-#[cfg(feature = "std")]
-mod path;
 pub(crate) mod regressor;
 
 use core::fmt;
@@ -33,9 +30,6 @@ use nalgebra::{Matrix3, Vector3};
 use crate::kinematics::{Configuration, Motion};
 use crate::lanes::Lane;
 use crate::params::Params;
-
-#[cfg(feature = "std")]
-pub(crate) use path::{path_terms, PathTerms};
 
 /// Which mass model to use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -131,7 +125,7 @@ pub struct Coefficients {
     /// Σ c·π_j of each of [`SUMS`]
     sums: [f64; SUMS.len()],
     /// the friction law (skipped when every coefficient is zero)
-    friction: friction::Friction,
+    pub(crate) friction: friction::Friction,
 }
 
 impl Coefficients {
@@ -250,7 +244,7 @@ pub(crate) fn inverse_dynamics<S: Lane>(
 
 /// τ without friction, with gravity `g` (p.g(), or 0 for the planner's path terms).
 #[inline(always)]
-fn without_friction<S: Lane>(
+pub(crate) fn without_friction<S: Lane>(
     k: &Coefficients,
     model: Model,
     c: &Configuration<S>,

@@ -11,7 +11,7 @@
 
 use nalgebra::Vector3;
 
-use super::{without_friction, Coefficients, Model};
+use crate::dynamics::{without_friction, Coefficients, Model};
 use crate::kinematics::Configuration;
 use crate::lanes::Lane;
 
@@ -44,7 +44,7 @@ pub(crate) fn path_terms<S: Lane>(
     let z = Vector3::zeros();
     let a = without_friction(k, model, c, &z, qp, 0.0);
     let b = without_friction(k, model, c, qp, qpp, 0.0);
-    let g = without_friction(k, model, c, &z, &z, k.params.g());
+    let g = without_friction(k, model, c, &z, &z, k.params().g());
     let [viscous, lo, hi] = k.friction.along_path(qp);
     PathTerms { a, b, c: g, viscous, coulomb: [lo, hi] }
 }
@@ -67,7 +67,7 @@ mod tests {
             let t = path_terms(&k, model, &c, &qp, &qpp);
             assert_eq!(t.coulomb[0], t.coulomb[1]);
             for (sd, sdd) in [(0.3, 2.0), (1.7, -4.0), (2.5, 0.0)] {
-                let tau = super::super::inverse_dynamics(&k, model, &c, &(qp * sd), &(qp * sdd + qpp * (sd * sd)));
+                let tau = crate::dynamics::inverse_dynamics(&k, model, &c, &(qp * sd), &(qp * sdd + qpp * (sd * sd)));
                 let rebuilt = t.a * sdd + t.b * (sd * sd) + t.c + t.viscous * sd + t.coulomb[1];
                 assert!((tau - rebuilt).amax() < 1e-12 * (1.0 + tau.amax()), "{model}: {tau} vs {rebuilt}");
             }

@@ -1,0 +1,135 @@
+//! The actuators' limits and the singularity margins a planned path must keep.
+
+// every check is written so that NaN fails it: !(v > 0.0), not v <= 0.0
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use crate::error::{Error, Singularity};
+use crate::Limb;
+
+/// The actuators' limits: |τ_i| ≤ tau_max\[i\] (N, N·m, N·m), |q̇_i| ≤ qd_max\[i\] (m/s,
+/// rad/s, rad/s) and |q̈_i| ≤ qdd_max\[i\] (m/s², rad/s², rad/s²), each +∞ for none.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limits {
+    tau_max: [f64; 3],
+    qd_max: [f64; 3],
+    qdd_max: [f64; 3],
+}
+
+const TAU_NAMES: [&str; 3] = ["tau_max[0]", "tau_max[1]", "tau_max[2]"];
+const QD_NAMES: [&str; 3] = ["qd_max[0]", "qd_max[1]", "qd_max[2]"];
+const QDD_NAMES: [&str; 3] = ["qdd_max[0]", "qdd_max[1]", "qdd_max[2]"];
+
+impl Limits {
+    /// Effort, rate and acceleration limits, each > 0 (+∞ for none); some effort or
+    /// acceleration limit must be finite, since without one nothing bounds s̈ and the motion
+    /// would take no time.
+    pub fn new(tau_max: [f64; 3], qd_max: [f64; 3], qdd_max: [f64; 3]) -> Result<Self, Error> {
+        for (names, v) in [(TAU_NAMES, tau_max), (QD_NAMES, qd_max), (QDD_NAMES, qdd_max)] {
+            if let Some((name, value)) = names.into_iter().zip(v).find(|(_, value)| !(*value > 0.0)) {
+                return Err(Error::InvalidParameter { name, value, requirement: "> 0 (inf for none)" });
+            }
+        }
+        if !tau_max.iter().chain(&qdd_max).any(|v| v.is_finite()) {
+            return Err(Error::InvalidParameter {
+                name: "tau_max",
+                value: f64::INFINITY,
+                requirement: "finite for some actuator (or some qdd_max finite): with no limit on the accelerations the motion takes no time",
+            });
+        }
+        Ok(Limits { tau_max, qd_max, qdd_max })
+    }
+
+    /// Effort limits only.
+    pub fn efforts(tau_max: [f64; 3]) -> Result<Self, Error> {
+        Self::new(tau_max, [f64::INFINITY; 3], [f64::INFINITY; 3])
+    }
+
+    /// |τ| limits.
+    pub fn tau_max(&self) -> [f64; 3] {
+        self.tau_max
+    }
+
+    /// |q̇| limits (+∞: none).
+    pub fn qd_max(&self) -> [f64; 3] {
+        self.qd_max
+    }
+
+    /// |q̈| limits (+∞: none).
+    pub fn qdd_max(&self) -> [f64; 3] {
+        self.qdd_max
+    }
+}
+
+/// The smallest singularity margins ([`Mechanism::margins`](crate::Mechanism::margins)) a
+/// path may come to: det Jx/a2², |J_q22|/(a1 a2) and |J_q33|/(a1 a2), and sin θ_H of the
+/// parallelogram; [`DEFAULT_MARGINS`] by default (Python's `asymbot_rs.DEFAULT_MARGINS`, the
+/// defaults of `asymbot.trajectories.Tolerances`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MarginLimits {
+    /// det Jx/a2² (working mode: > 0)
+    pub det_jx: f64,
+    /// |J_q22|/(a1 a2) and |J_q33|/(a1 a2)
+    pub jq: f64,
+    /// sin θ_H
+    pub parallelogram: f64,
+}
+
+/// The default margins: det Jx/a2² ≥ 0.05, |J_q22|, |J_q33|/(a1 a2) ≥ 0.05, sin θ_H ≥ 0.3.
+pub const DEFAULT_MARGINS: MarginLimits = MarginLimits { det_jx: 0.05, jq: 0.05, parallelogram: 0.3 };
+
+impl Default for MarginLimits {
+    fn default() -> Self {
+        DEFAULT_MARGINS
+    }
+}
+
+impl MarginLimits {
+    /// Margin limits, each finite and ≥ 0.
+    pub fn new(det_jx: f64, jq: f64, parallelogram: f64) -> Result<Self, Error> {
+        for (name, value) in [("det_jx", det_jx), ("jq", jq), ("parallelogram", parallelogram)] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(Error::InvalidParameter { name, value, requirement: "finite and >= 0" });
+            }
+        }
+        Ok(MarginLimits { det_jx, jq, parallelogram })
+    }
+
+    /// These limits, each raised to at least `tol` (the mechanism's singularity threshold).
+    pub(crate) fn at_least(&self, tol: f64) -> Self {
+        MarginLimits { det_jx: self.det_jx.max(tol), jq: self.jq.max(tol), parallelogram: self.parallelogram.max(tol) }
+    }
+
+    /// `Err(Singular)` naming the first margin of `m` (in the order of
+    /// [`Mechanism::margins`](crate::Mechanism::margins)) below its limit.
+    pub(crate) fn check(&self, m: &[f64; 4]) -> Result<(), Error> {
+        let measures = [
+            (Singularity::DetJx, m[0], self.det_jx),
+            (Singularity::Arm(Limb::Left), m[1].abs(), self.jq),
+            (Singularity::Arm(Limb::Right), m[2].abs(), self.jq),
+            (Singularity::Parallelogram, m[3], self.parallelogram),
+        ];
+        match measures.into_iter().find(|(_, v, tol)| !(v >= tol)) {
+            Some((kind, value, tol)) => Err(Error::Singular { kind, value, tol }),
+            None => Ok(()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn limits_are_checked() {
+        assert!(matches!(Limits::efforts([1.0, 0.0, 1.0]), Err(Error::InvalidParameter { name: "tau_max[1]", .. })));
+        // inf: no limit for that actuator, but some effort or acceleration limit must be finite
+        assert_eq!(Limits::efforts([1.0, f64::INFINITY, 1.0]).unwrap().tau_max()[1], f64::INFINITY);
+        assert!(matches!(Limits::efforts([f64::INFINITY; 3]), Err(Error::InvalidParameter { name: "tau_max", .. })));
+        assert!(Limits::new([f64::INFINITY; 3], [1.0; 3], [f64::INFINITY; 3]).is_err());
+        assert!(Limits::new([f64::INFINITY; 3], [f64::INFINITY; 3], [f64::INFINITY, 1.0, f64::INFINITY]).is_ok());
+        assert!(Limits::new([1.0; 3], [f64::INFINITY; 3], [1.0, -1.0, 1.0]).is_err());
+        assert!(Limits::new([1.0; 3], [f64::NAN; 3], [1.0; 3]).is_err());
+        assert!(MarginLimits::new(0.1, -0.1, 0.3).is_err());
+        assert_eq!(Limits::efforts([2.0; 3]).unwrap().tau_max(), [2.0; 3]);
+    }
+}
