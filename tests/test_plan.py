@@ -313,6 +313,34 @@ def test_rate_limits_must_be_positive() -> None:
         plan.time_optimal(MECH, X1_CYCLE, TAU, tau_rate_max=(-1.0, 1.0, 1.0))
 
 
+def test_every_limit_is_checked_by_one_rule() -> None:
+    """The planner, the design tasks, the effort-optimal moves and ActuatorLimits share
+    asymbot.limits.limit_triple: the same message names the component at fault."""
+    from asymbot import design, optimize, trajectories
+    from asymbot.limits import ActuatorLimits
+
+    message = r"^{}\[1\] = 0 must be > 0 \(inf for no limit\)$"
+    with pytest.raises(ParameterError, match=message.format("qdd_max")):
+        plan.time_optimal(MECH, X1_CYCLE, TAU, qdd_max=(1.0, 0.0, 1.0))
+    with pytest.raises(ParameterError, match=message.format("tau_max")):
+        optimize.min_effort(MECH, trajectories.DEFAULT_PICK, trajectories.DEFAULT_PLACE, 0.3, tau_max=(8.0, 0.0, 3.0))
+    with pytest.raises(ParameterError, match=message.format("speed")):
+        ActuatorLimits(speed=(1.0, 0.0, 1.0))
+    with pytest.raises(ParameterError, match=r"^tau_max\[2\] = inf must be finite and > 0$"):
+        design.Task.default(tau_max=(60.0, 15.0, math.inf))
+
+
+def test_the_margins_defaults_are_the_cores() -> None:
+    """One home for the singularity margins: asymbot.limits.Tolerances (re-exported by
+    asymbot.trajectories) takes its defaults from the core."""
+    import asymbot_rs
+    from asymbot import limits, trajectories
+
+    assert trajectories.Tolerances is limits.Tolerances is Tolerances
+    t = Tolerances()
+    assert (t.det_jx, t.jq, t.parallelogram) == asymbot_rs.DEFAULT_MARGINS == (0.05, 0.05, 0.3)
+
+
 def test_limits_that_cannot_hold_the_robot_still_say_where() -> None:
     with pytest.raises(ParameterError) as info:
         plan.time_optimal(MECH, X1_CYCLE, (60.0, 1.0, 1.0))

@@ -1,4 +1,11 @@
-"""Actuator limits and a check of a motion's demands against them.
+"""Actuator limits, the singularity margins, and a check of a motion's demands against them.
+
+:class:`Tolerances` holds the smallest singularity margins a motion may come to (the core's
+defaults, ``asymbot_rs.DEFAULT_MARGINS``). :func:`limit_triple` is the one check of a
+per-actuator limit (a number for all three or three, each > 0, ``inf`` for none) that the
+planner, the design tasks, the effort-optimal moves and :class:`ActuatorLimits` share, with
+the names ``tau_max`` (|τ|), ``qd_max`` (|q̇|), ``qdd_max`` (|q̈|), ``tau_rate_max`` (|τ̇|)
+and ``jerk_max`` (|q⃛|).
 
 >>> lim = ActuatorLimits(effort=(80.0, 20.0, 20.0), speed=(1.5, 10.0, 10.0))
 >>> report = check(lim, qd, tau, t=t)       # qd, tau: (N, 3)
@@ -16,18 +23,55 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["ActuatorLimits", "ExcitationLimits", "LimitCheck", "LimitsReport", "check"]
+from asymbot_rs import DEFAULT_MARGINS
+
+from .errors import ParameterError
+
+__all__ = ["ActuatorLimits", "ExcitationLimits", "LimitCheck", "LimitsReport", "Tolerances", "check", "limit_triple"]
 
 #: Actuator names and units: (name, effort unit, speed unit).
 ACTUATORS = (("q1 (prismatic)", "N", "m/s"), ("q2 (revolute)", "N·m", "rad/s"), ("q3 (revolute)", "N·m", "rad/s"))
 
 
-def _triple(name: str, v: Sequence[float] | float) -> tuple[float, float, float]:
-    a = np.broadcast_to(np.asarray(v, dtype=float), (3,))
-    if np.any(np.isnan(a)) or np.any(a <= 0.0):
-        got = ", ".join(f"{x:g}" for x in np.asarray(v, dtype=float).ravel())
-        raise ValueError(f"{name} limits must be > 0 (inf for none), got {got}")
+def limit_triple(name: str, v: Sequence[float] | float | None, *, required: bool = True,
+                 finite: bool = False) -> tuple[float, float, float]:
+    """A limit per actuator: one number for all three or three, each > 0 (``inf``: no limit
+    for that actuator, unless ``finite``); ``None`` is no limit at all unless ``required``.
+    Raises :class:`ParameterError` (a ``ValueError``) naming the component at fault."""
+    if v is None:
+        if required:
+            raise ParameterError(f"{name} is required")
+        return (math.inf, math.inf, math.inf)
+    try:
+        a = np.asarray(v, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} must be a number or 3 numbers, got {v!r}") from None
+    if a.shape not in ((), (3,)):
+        raise ParameterError(f"{name} must be a number or 3 numbers, got shape {a.shape}")
+    a = np.broadcast_to(a, (3,))
+    bad = np.flatnonzero(~((a > 0.0) & (np.isfinite(a) | (not finite))))
+    if bad.size:
+        k = int(bad[0])
+        need = "finite and > 0" if finite else "> 0 (inf for no limit)"
+        raise ParameterError(f"{name}[{k}] = {a[k]:g} must be {need}")
     return (float(a[0]), float(a[1]), float(a[2]))
+
+
+@dataclass(frozen=True)
+class Tolerances:
+    """Smallest accepted values of the normalized singularity measures (all dimensionless),
+    the core's margins (``Mechanism.margins``).
+
+    ``det_jx``: |det Jx| / a2² (parallel, "type 2" singularity; ≈ 0.96 at home);
+    ``jq``: |J_q22| / (a1 a2) and |J_q33| / (a1 a2) (serial, an arm stretched or folded; ≈ 0.99
+    at home); ``parallelogram``: sin θ_H = √(a5² − x2²) / a5 (the central limb's bars flat;
+    1 at x2 = 0, 0.3 at |x2| ≈ 0.954 a5). The defaults are the core's
+    (``asymbot_rs.DEFAULT_MARGINS``, Rust ``asymbot::plan::DEFAULT_MARGINS``).
+    """
+
+    det_jx: float = DEFAULT_MARGINS[0]
+    jq: float = DEFAULT_MARGINS[1]
+    parallelogram: float = DEFAULT_MARGINS[2]
 
 
 @dataclass(frozen=True)
@@ -39,8 +83,8 @@ class ActuatorLimits:
     speed: tuple[float, float, float] = (math.inf, math.inf, math.inf)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "effort", _triple("effort", self.effort))
-        object.__setattr__(self, "speed", _triple("speed", self.speed))
+        object.__setattr__(self, "effort", limit_triple("effort", self.effort))
+        object.__setattr__(self, "speed", limit_triple("speed", self.speed))
 
 
 @dataclass(frozen=True)
@@ -57,7 +101,7 @@ class ExcitationLimits(ActuatorLimits):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        object.__setattr__(self, "acceleration", _triple("acceleration", self.acceleration))
+        object.__setattr__(self, "acceleration", limit_triple("acceleration", self.acceleration))
 
 
 @dataclass(frozen=True)

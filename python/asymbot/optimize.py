@@ -38,6 +38,7 @@ from numpy.polynomial import Legendre, Polynomial
 
 from . import trajectories
 from .errors import AsymbotError
+from .limits import limit_triple
 from .types import Model
 
 __all__ = ["GRADIENTS", "MinEffort", "Move", "min_effort", "plot"]
@@ -123,13 +124,6 @@ def _simpson(n: int, duration: float) -> np.ndarray:
     w = np.ones(n)
     w[1:-1:2], w[2:-1:2] = 4.0, 2.0
     return w * duration / (3.0 * (n - 1))
-
-
-def _limits(tau_max: float | Sequence[float] | None) -> np.ndarray:
-    lim = np.full(3, math.inf) if tau_max is None else np.broadcast_to(np.asarray(tau_max, dtype=float), (3,)).copy()
-    if np.isnan(lim).any() or (lim <= 0.0).any():
-        raise ValueError(f"tau_max must be > 0 (inf for no limit), got {lim.tolist()}")
-    return lim
 
 
 class _Problem:
@@ -248,7 +242,7 @@ def min_effort(
     w = np.asarray(weights, dtype=float)
     if w.shape != (3,) or not (np.isfinite(w).all() and (w >= 0.0).all() and w.any()):
         raise ValueError(f"weights must be three finite values >= 0, not all 0, got {list(weights)}")
-    lim = _limits(tau_max)
+    lim = np.array(limit_triple("tau_max", tau_max, required=False))
     which = np.flatnonzero(np.isfinite(lim))
     x_s, x_g = np.asarray(x_start, dtype=float), np.asarray(x_goal, dtype=float)
     prob = _Problem(mech, model, _joints(mech, x_s, "start"), _joints(mech, x_g, "goal"), float(T), n_basis,

@@ -34,6 +34,7 @@ import numpy.typing as npt
 from asymbot_rs import Mechanism as _Core
 
 from .errors import ParameterError
+from .limits import limit_triple
 from .paths import Grid, Path
 from .trajectories import Tolerances, quintic
 from .types import Model, check_model
@@ -76,29 +77,17 @@ def _mechanism(mech: _Core | None) -> _Core:
     return mech
 
 
-def _limit(name: str, v, none_ok: bool) -> np.ndarray:
-    """A limit per actuator: one number for all three or three, each > 0 (inf: no limit for
-    that actuator; None: none at all, where ``none_ok``)."""
-    if v is None:
-        if none_ok:
-            return np.full(3, np.inf)
-        raise ParameterError(f"{name} is required")
-    a = np.asarray(v, dtype=float)
-    if a.shape not in ((), (3,)):
-        raise ParameterError(f"{name} must be a number or 3 numbers, got shape {a.shape}")
-    a = np.broadcast_to(a, (3,)).copy()
-    bad = np.flatnonzero(~(a > 0.0))
-    if bad.size:
-        k = int(bad[0])
-        raise ParameterError(f"{name}[{k}] = {a[k]:g} must be > 0 (inf for no limit)")
-    return a
+def _limit(name: str, v, required: bool = False) -> np.ndarray:
+    """:func:`asymbot.limits.limit_triple` as an array."""
+    return np.array(limit_triple(name, v, required=required))
 
 
 def _limits(tau_max, qd_max, qdd_max) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The effort, rate and acceleration limits (:func:`_limit`); some effort or acceleration
-    limit must be finite, since with none the motion would take no time."""
-    tau = _limit("tau_max", tau_max, False)
-    qd, qdd = _limit("qd_max", qd_max, True), _limit("qdd_max", qdd_max, True)
+    """The effort, rate and acceleration limits (:func:`asymbot.limits.limit_triple`); some
+    effort or acceleration limit must be finite, since with none the motion would take no
+    time."""
+    tau = _limit("tau_max", tau_max, required=True)
+    qd, qdd = _limit("qd_max", qd_max), _limit("qdd_max", qdd_max)
     if not (np.any(np.isfinite(tau)) or np.any(np.isfinite(qdd))):
         raise ParameterError("tau_max is inf for every actuator (and qdd_max too): with no limit on the "
                              "accelerations the motion would take no time; give a finite effort limit")
@@ -294,8 +283,8 @@ def time_optimal(
     plan = _bang_bang(mech, path, g, tau, qd, qdd, model, margins)
     if tau_rate_max is None and jerk_max is None:
         return plan
-    rate = None if tau_rate_max is None else _limit("tau_rate_max", tau_rate_max, True)
-    jerk = None if jerk_max is None else _limit("jerk_max", jerk_max, True)
+    rate = None if tau_rate_max is None else _limit("tau_rate_max", tau_rate_max)
+    jerk = None if jerk_max is None else _limit("jerk_max", jerk_max)
     return _smooth(plan, g, margins, rate, jerk)
 
 

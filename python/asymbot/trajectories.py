@@ -56,6 +56,7 @@ import numpy as np
 
 from . import paper
 from .errors import AsymbotError, SingularityError, WorkspaceError
+from .limits import Tolerances
 
 __all__ = [
     "PROFILES",
@@ -354,22 +355,6 @@ def pick_and_place(
 
 # --------------------------------------------------------------------------------------------
 # margins to the workspace boundary and the singularities
-
-
-@dataclass(frozen=True)
-class Tolerances:
-    """Smallest accepted values of the normalized singularity measures (all dimensionless),
-    the core's margins (``Mechanism.margins``).
-
-    ``det_jx``: |det Jx| / a2² (parallel, "type 2" singularity; ≈ 0.96 at home);
-    ``jq``: |J_q22| / (a1 a2) and |J_q33| / (a1 a2) (serial, an arm stretched or folded; ≈ 0.99
-    at home); ``parallelogram``: sin θ_H = √(a5² − x2²) / a5 (the central limb's bars flat;
-    1 at x2 = 0, 0.3 at |x2| ≈ 0.954 a5).
-    """
-
-    det_jx: float = 0.05
-    jq: float = 0.05
-    parallelogram: float = 0.3
 
 
 #: The measures of :func:`margins`, in the order of the core's margins.

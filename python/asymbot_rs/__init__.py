@@ -5,6 +5,7 @@ planner), the exceptions, the constants of the core, and the SIMD level of the b
 ``asymbot`` package."""
 
 from ._core import (
+    DEFAULT_MARGINS,
     DEFAULT_SINGULAR_TOL,
     ERROR_CODES,
     FIELD_NAMES,
@@ -25,6 +26,7 @@ from ._core import (
 )
 
 __all__ = [
+    "DEFAULT_MARGINS",
     "DEFAULT_SINGULAR_TOL",
     "ERROR_CODES",
     "FIELD_NAMES",

@@ -26,6 +26,7 @@ import numpy.typing as npt
 from typing_extensions import disjoint_base
 
 __all__ = [
+    "DEFAULT_MARGINS",
     "DEFAULT_SINGULAR_TOL",
     "ERROR_CODES",
     "FIELD_NAMES",
@@ -50,6 +51,7 @@ __version__: str
 FIELD_NAMES: list[str]
 PI_NAMES: list[str]
 MODELS: tuple[str, str]
+DEFAULT_MARGINS: tuple[float, float, float]
 DEFAULT_SINGULAR_TOL: float
 ERROR_CODES: dict[int, str]
 

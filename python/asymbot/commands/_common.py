@@ -10,6 +10,7 @@ import re
 from collections.abc import Callable, Iterator
 
 from ..errors import ParameterError
+from ..limits import limit_triple
 from ..params import Params
 
 
@@ -97,9 +98,10 @@ def limit(text: str) -> tuple[float, float, float]:
         values *= 3
     if len(values) != 3:
         raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}")
-    if not all(v > 0.0 for v in values):  # NaN fails too
-        raise argparse.ArgumentTypeError(f"a limit must be > 0 (inf for none), got {text!r}")
-    return (values[0], values[1], values[2])
+    try:
+        return limit_triple("limit", values)
+    except ParameterError:
+        raise argparse.ArgumentTypeError(f"a limit must be > 0 (inf for none), got {text!r}") from None
 
 
 def option_text(v) -> str:

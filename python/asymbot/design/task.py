@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ParameterError
+from ..limits import limit_triple
 from ..params import Params
 from ..trajectories import JointTrajectory, Segment, TaskTrajectory, Tolerances, chain, pick_and_place
 
@@ -209,14 +210,6 @@ class LinearDensity:
 MassModel = Callable[[Mapping[str, float]], Mapping[str, float]]
 
 
-def _limits(name: str, v: Any, allow_inf: bool) -> tuple[float, float, float]:
-    a = np.broadcast_to(np.asarray(v, dtype=float), (3,))
-    if np.any(np.isnan(a)) or np.any(a <= 0.0) or (not allow_inf and not np.all(np.isfinite(a))):
-        kind = "> 0 (inf for none)" if allow_inf else "finite and > 0"
-        raise ValueError(f"{name} must be three values {kind}, got {v!r}")
-    return (float(a[0]), float(a[1]), float(a[2]))
-
-
 def _tolerances(margin: Tolerances | float | Mapping[str, float]) -> Tolerances:
     if isinstance(margin, Tolerances):
         tol = margin
@@ -294,8 +287,8 @@ class Task:
         if not (math.isfinite(payload) and payload >= 0.0):
             raise ParameterError(f"payload must be finite and >= 0 (kg), got {self.payload!r}")
         object.__setattr__(self, "payload", payload)
-        object.__setattr__(self, "tau_max", _limits("tau_max", self.tau_max, allow_inf=False))
-        object.__setattr__(self, "qd_max", _limits("qd_max", self.qd_max, allow_inf=True))
+        object.__setattr__(self, "tau_max", limit_triple("tau_max", self.tau_max, finite=True))
+        object.__setattr__(self, "qd_max", limit_triple("qd_max", self.qd_max))
         object.__setattr__(self, "margin", _tolerances(self.margin))
         object.__setattr__(self, "gci_length", _positive("gci_length", self.gci_length))
         if isinstance(self.masses, LinearDensity):

@@ -84,6 +84,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("PI_NAMES", PI_NAMES.to_vec())?;
     m.add("MODELS", pyo3::types::PyTuple::new(py, Model::ALL.map(Model::name))?)?;
     m.add("DEFAULT_SINGULAR_TOL", asymbot::kinematics::DEFAULT_SINGULAR_TOL)?;
+    let margins = asymbot::plan::DEFAULT_MARGINS;
+    m.add("DEFAULT_MARGINS", (margins.det_jx, margins.jq, margins.parallelogram))?;
     let codes = PyDict::new(py);
     for c in ErrorCode::ALL {
         codes.set_item(c as u8, c.name())?;

@@ -91,7 +91,7 @@ fn planner(
 #[pymethods]
 impl PyMechanism {
     /// time_optimal(s, x, xp, xpp, pieces, tau_max, *, qd_max=None, qdd_max=None,
-    /// model="distributed", margins=(0.05, 0.05, 0.3), sd_cap=None)
+    /// model="distributed", margins=DEFAULT_MARGINS, sd_cap=None)
     /// -> (duration, t, sd, sdd, sd_max, active, usage).
     ///
     /// The fastest motion along the task-space path sampled at s (N,) with x, x′ = dx/ds and
@@ -102,8 +102,9 @@ impl PyMechanism {
     /// maximum-velocity curve, the code of the constraint closest to its limit (0–2 effort,
     /// 3–5 rate, 6–8 acceleration of actuators 1–3; 255 at a piece's end) and its use
     /// (value/limit). `margins` are the smallest det Jx/a2², |J_q22|, |J_q33|/(a1 a2) and
-    /// sin θ_H allowed on the path; `sd_cap` (N,) caps ṡ at each grid point (e.g. an
-    /// end-effector speed limit). Errors name the grid point (`index`).
+    /// sin θ_H allowed on the path (`asymbot_rs.DEFAULT_MARGINS`: 0.05, 0.05, 0.3); `sd_cap`
+    /// (N,) caps ṡ at each grid point (e.g. an end-effector speed limit). Errors name the
+    /// grid point (`index`).
     #[pyo3(signature = (s, x, xp, xpp, pieces, tau_max, *, qd_max = None, qdd_max = None, model = None, margins = None, sd_cap = None))]
     fn time_optimal<'py>(
         &self,
@@ -147,7 +148,7 @@ impl PyMechanism {
     }
 
     /// time_optimal_durations(s, x, xp, xpp, pieces, offsets, tau_max, *, qd_max=None,
-    /// qdd_max=None, model="distributed", margins=(0.05, 0.05, 0.3), errors="raise")
+    /// qdd_max=None, model="distributed", margins=DEFAULT_MARGINS, errors="raise")
     /// -> durations (K,).
     ///
     /// The time of `time_optimal` for the path translated by each of the K rows of `offsets`
