@@ -4,9 +4,10 @@ The compiled core is ``asymbot_rs``; this package is built in layers, each sub-p
 only those above it in this list:
 
 * :mod:`asymbot.robot` -- the parameters (``Params``), the core built from them (``Mechanism``),
-  the cut tree for multibody tools, the model names and the errors;
+  the cut tree for multibody tools, the model names, the actuators' limits and the singularity
+  margins, and the errors;
 * :mod:`asymbot.motion` -- the paper's simulations, trajectories, trajectory files;
-* :mod:`asymbot.planning` -- actuator limits, paths, time-optimal plans, minimum-effort moves;
+* :mod:`asymbot.planning` -- paths, time-optimal plans, minimum-effort moves;
 * :mod:`asymbot.analysis` -- workspace and singularity maps, cross-validation against Pinocchio;
 * :mod:`asymbot.export` -- the robot for MuJoCo (MJCF), Pinocchio and ROS (URDF);
 * :mod:`asymbot.controllers` -- computed-torque tracking and model predictive control (whose

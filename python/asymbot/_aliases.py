@@ -17,7 +17,7 @@ MOVED = {
     "asymbot.animation": "asymbot.reports.animation",
     "asymbot.control": "asymbot.controllers.computed_torque",
     "asymbot.errors": "asymbot.robot.errors",
-    "asymbot.limits": "asymbot.planning.limits",
+    "asymbot.limits": "asymbot.robot.limits",
     "asymbot.mechanism": "asymbot.robot.mechanism",
     "asymbot.mpc": "asymbot.controllers.mpc",
     "asymbot.multibody": "asymbot.robot.multibody",

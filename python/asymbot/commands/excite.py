@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..planning.limits import ExcitationLimits
+from ..robot.limits import ExcitationLimits
 from ._common import count, limit, option_text, positive
 
 

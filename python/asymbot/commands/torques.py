@@ -44,7 +44,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..motion.paper import simulation
     from ..motion.trajectory_csv import write
-    from ..planning import limits
+    from ..robot import limits
     from ..robot.mechanism import Mechanism
     from ._common import load_params, read_trajectory, refuse, writing
 

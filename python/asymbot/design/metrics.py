@@ -28,8 +28,8 @@ from typing import Any
 
 import numpy as np
 
-from ..planning.limits import ACTUATORS
 from ..robot.errors import ParameterError
+from ..robot.limits import ACTUATORS
 from ..robot.mechanism import Mechanism
 from ..robot.params import FIELD_DOCS, Params
 from .task import VARIABLES, Task

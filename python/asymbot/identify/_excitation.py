@@ -34,8 +34,8 @@ import numpy as np
 import scipy.optimize
 
 from ..motion.trajectories import JointTrajectory, Tolerances
-from ..planning.limits import ExcitationLimits
 from ..robot.errors import AsymbotError
+from ..robot.limits import ExcitationLimits
 from ..robot.mechanism import Mechanism
 from ..robot.types import Model, check_model
 from ._base import Base, base_parameters
