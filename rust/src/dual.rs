@@ -30,7 +30,7 @@ use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAss
 
 use num_traits::Zero;
 
-use crate::lanes::Lane;
+use crate::lanes::{Lane, SinCos};
 
 /// A value and its `N` partial derivatives, each of the lane type `S`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -140,6 +140,14 @@ impl<S: Lane, const N: usize> Zero for Dual<S, N> {
     }
 }
 
+impl<S: Lane, const N: usize> SinCos for Dual<S, N> {
+    #[inline(always)]
+    fn sin_cos(self) -> (Self, Self) {
+        let (s, c) = self.v.sin_cos();
+        (self.chain(s, c), self.chain(c, -s))
+    }
+}
+
 impl<S: Lane, const N: usize> Lane for Dual<S, N> {
     #[inline(always)]
     fn splat(v: f64) -> Self {
@@ -153,11 +161,6 @@ impl<S: Lane, const N: usize> Lane for Dual<S, N> {
     #[inline(always)]
     fn max0(self) -> Self {
         self.zip(self, self.v.max0(), |a, _| self.v.if_positive(a, S::zero()))
-    }
-    #[inline(always)]
-    fn sin_cos(self) -> (Self, Self) {
-        let (s, c) = self.v.sin_cos();
-        (self.chain(s, c), self.chain(c, -s))
     }
     #[inline(always)]
     fn tanh(self) -> Self {

@@ -8,7 +8,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::error::{Error, Limb, Singularity};
-use crate::lanes::{self, Lane};
+use crate::lanes::{self, Lane, SinCos};
 use crate::params::Params;
 use crate::trig;
 
@@ -22,8 +22,8 @@ pub const COINCIDENT_TOL: f64 = 1e-9;
 
 /// Eq. 1: the three constraint residuals φ(q, x) [m, m², m²]; zero on the mechanism.
 pub fn constraint_residuals(p: &Params, q: &Vector3<f64>, x: &Vector3<f64>) -> Vector3<f64> {
-    let (s2, c2) = Lane::sin_cos(q[1]);
-    let (s3, c3) = Lane::sin_cos(q[2]);
+    let (s2, c2) = SinCos::sin_cos(q[1]);
+    let (s3, c3) = SinCos::sin_cos(q[2]);
     let (a1, a22, dl) = (p.a1(), p.a2_sq(), p.dl());
     let sq = |v: f64| v * v;
     Vector3::new(
@@ -431,7 +431,7 @@ impl Configuration {
     /// The position-level quantities at a given (q, x), without checks: (q, x) must satisfy
     /// eq. 1.
     pub fn assemble(p: &Params, q: &Vector3<f64>, x: &Vector3<f64>) -> Self {
-        Self::from_trig(p, q, x, Lane::sin_cos(q[1]), Lane::sin_cos(q[2]), None)
+        Self::from_trig(p, q, x, SinCos::sin_cos(q[1]), SinCos::sin_cos(q[2]), None)
     }
 
     /// Jx of eq. 2.

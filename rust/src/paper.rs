@@ -8,7 +8,7 @@ use core::f64::consts::{FRAC_PI_4, PI};
 
 use nalgebra::Vector3;
 
-use crate::lanes::Lane;
+use crate::lanes::SinCos;
 
 /// Amplitudes K1 (m), K2, K3 (rad) of eq. 16–18.
 pub const AMPLITUDES: [f64; 3] = [0.1, PI / 12.0, PI / 12.0];
@@ -32,7 +32,7 @@ pub const SIMULATION_2: Simulation = Simulation { k: [10.0, 25.0, 35.0], duratio
 impl Simulation {
     /// (q, q̇, q̈) at time t (s), the analytic derivatives of eq. 16–18.
     pub fn at(&self, t: f64) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
-        let sc = [0, 1, 2].map(|j| Lane::sin_cos(self.k[j] * t));
+        let sc = [0, 1, 2].map(|j| SinCos::sin_cos(self.k[j] * t));
         let (a, k) = (AMPLITUDES, self.k);
         (
             Vector3::from_fn(|j, _| OFFSETS[j] + a[j] * sc[j].0),

@@ -3,7 +3,7 @@
 
 use nalgebra::Vector3;
 
-use super::derivatives::Tangent;
+use super::tangent::Tangent;
 use super::{Sink, Sum};
 use crate::kinematics::{Configuration, Motion};
 use crate::lanes::Lane;

@@ -9,7 +9,8 @@
 
 use nalgebra::Vector3;
 
-use super::{basis, forces_to_tau, Coefficients, Forces, Model, Sink, Sum};
+use super::inverse::{basis, forces_to_tau};
+use super::{Coefficients, Forces, Model, Sink, Sum};
 use crate::kinematics::Configuration;
 use crate::lanes::Lane;
 use crate::params::{pi, P};

@@ -4,6 +4,8 @@
 //! gives the same bits. The register lanes of the `avx2` and `avx512` levels run the same
 //! reduction (`reduced`, generic over `Quadrant`) on their registers: the same IEEE
 //! operations in the same order, the quadrant as their integer and bitwise intrinsics.
+//! The trig sits above the lanes: it implements [`SinCos`], the lanes' supertrait of
+//! [`Lane`], for every lane type.
 //!
 //! Written here rather than taken from a crate: `sleef` needs nightly (portable SIMD),
 //! `wide` picks its instruction set at compile time and documents no error bound nor a
@@ -22,7 +24,12 @@
 
 use num_traits::Float;
 
-use crate::lanes::Lane;
+use crate::lanes::{Lane, Pair, SinCos, F4, F8};
+
+#[cfg(all(test, any(target_arch = "x86", target_arch = "x86_64")))]
+mod tests;
+#[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+mod x86;
 
 /// Beyond this |q| (rad), and for non-finite q, sin and cos come from libm.
 pub const REDUCTION_LIMIT: f64 = 1e5;
@@ -62,7 +69,7 @@ fn fast_two_sum<T: Quadrant>(a: T, b: T) -> (T, T) {
 
 /// What [`reduced`] needs of a lane type beyond its arithmetic: the quadrant's swap and
 /// signs from the bits of the rounded multiple, as integer and bitwise operations (for
-/// `f64` here, for the register lanes with their intrinsics in [`crate::lanes`]).
+/// `f64` here, for the register lanes with their intrinsics in the x86 part).
 pub(crate) trait Quadrant: Lane {
     /// (sin q, cos q) from (sin r, cos r) for the quadrant k mod 4 in the low bits of
     /// `shifted`'s: (s, c), (c, −s), (−s, −c), (−c, s), i.e. swapped where bit 0 is set, the
@@ -138,6 +145,37 @@ pub fn sin_cos<const L: usize>(q: [f64; L]) -> ([f64; L], [f64; L]) {
         }
     }
     (s, c)
+}
+
+impl SinCos for f64 {
+    #[inline(always)]
+    fn sin_cos(self) -> (Self, Self) {
+        let ([s], [c]) = sin_cos([self]);
+        (s, c)
+    }
+}
+
+/// [`SinCos`] of a portable lane type: [`sin_cos`] of its array.
+macro_rules! portable_sin_cos {
+    ($($name:ident),*) => {$(
+        impl SinCos for $name {
+            #[inline(always)]
+            fn sin_cos(self) -> (Self, Self) {
+                let (s, c) = sin_cos(self.0);
+                ($name(s), $name(c))
+            }
+        }
+    )*};
+}
+
+portable_sin_cos!(F4, F8);
+
+impl<T: Lane> SinCos for Pair<T> {
+    #[inline(always)]
+    fn sin_cos(self) -> (Self, Self) {
+        let ((s0, c0), (s1, c1)) = (self.0.sin_cos(), self.1.sin_cos());
+        (Pair(s0, s1), Pair(c0, c1))
+    }
 }
 
 // atan(t) ≈ t − t·(AT0 t² + AT1 t⁴ + … + AT10 t²²) for |t| ≤ 7/16 (fdlibm's s_atan.c)
