@@ -124,13 +124,20 @@ class _Slot:
 
     def stop(self) -> None:
         """Drop the jobs in flight and the pool at once (its processes killed)."""
-        for f in self.flight:
-            f.cancel()
-        self.flight.clear()
         processes = list((getattr(self.pool, "_processes", None) or {}).values())  # the pool has no public kill
-        self.pool.shutdown(wait=False, cancel_futures=True)
-        for p in processes:
-            p.terminate()
+        if processes:
+            # a process pool fails the jobs in flight itself once its process is killed; a job
+            # cancelled here as well races with that (CPython 3.11's pool then raises
+            # InvalidStateError in its manager thread, which leaves a queue's feeder thread
+            # blocked, and the interpreter waits on it at exit)
+            self.pool.shutdown(wait=False)
+            for p in processes:
+                p.terminate()
+        else:
+            for f in self.flight:
+                f.cancel()
+            self.pool.shutdown(wait=False, cancel_futures=True)
+        self.flight.clear()
 
 
 class LocalExecutor:
@@ -216,7 +223,7 @@ class LocalExecutor:
         was evaluating counted as an attempt (reported once it has used them all)."""
         lost = list(slot.flight.values())
         slot.flight.clear()
-        slot.pool.shutdown(wait=False, cancel_futures=True)
+        slot.pool.shutdown(wait=False)  # the broken pool fails its jobs itself (see _Slot.stop)
         slot.pool = slot.make()
         if not lost:
             return
