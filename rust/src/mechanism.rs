@@ -19,7 +19,10 @@ use crate::lanes::Lane;
 use crate::params::{Params, P};
 use crate::simd;
 
-pub(crate) use kernels::{JointAccelerations, JointRates, Kernel};
+// the joint-rate and joint-acceleration kernels, for the planner (which needs std)
+pub(crate) use kernels::Kernel;
+#[cfg(feature = "std")]
+pub(crate) use kernels::{JointAccelerations, JointRates};
 
 /// The regressor Y of [`Mechanism::regressor`]: 3 actuators × [`P`] standard parameters.
 pub type Regressor = SMatrix<f64, 3, P>;

@@ -15,7 +15,7 @@
 //! One file per algorithm (inverse dynamics and its tangent, the mass matrix, forward dynamics
 //! with its Cholesky factor, the tangents of the kinematics, the derivatives, the regressor, and
 //! the models' bases: lumped, distributed, friction); every algorithm is generic over the lane type
-//! ([`crate::lanes::Lane`]) and takes a [`Configuration`] that the caller has checked
+//! ([`crate::lanes::Lane`]) and takes a [`Configuration`](crate::kinematics::Configuration) that the caller has checked
 //! ([`crate::Mechanism`] does). The checked, public entry points are `Mechanism`'s methods.
 
 pub(crate) mod coefficients;

@@ -107,7 +107,7 @@ impl Planner {
         self.plan_translated(path, &Vector3::zeros())
     }
 
-    /// [`Planner::plan`] of `path` translated by `offset` (m), as [`durations`] plans each of
+    /// [`Planner::plan`] of `path` translated by `offset` (m), as [`durations`](super::durations) plans each of
     /// its copies: the grid points' x are x + offset.
     pub fn plan_translated(&mut self, path: &TaskPath<'_>, offset: &Vector3<f64>) -> Result<f64, Error> {
         let duration = self.plan_time(path, offset)?;

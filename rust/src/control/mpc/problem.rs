@@ -17,7 +17,7 @@ use crate::mechanism::Mechanism;
 
 pub(super) type Matrix6x3 = SMatrix<f64, 6, 3>;
 
-/// The settings of an [`Mpc`]: what its pickle carries and what its equality compares.
+/// The settings of an [`Mpc`](super::Mpc): what its pickle carries and what its equality compares.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MpcSettings {
     /// the model the controller predicts with
@@ -36,14 +36,14 @@ pub struct MpcSettings {
     pub qd_weight: Vector3<f64>,
     /// w_tau, finite and > 0
     pub tau_weight: Vector3<f64>,
-    /// iterations of [`Mpc::step`], >= 1
+    /// iterations of [`Mpc::step`](super::Mpc::step), >= 1
     pub step_iterations: usize,
 }
 
 impl MpcSettings {
     /// The settings with the default weights and step iterations ([`DEFAULT_Q_WEIGHT`],
     /// [`DEFAULT_QD_WEIGHT`], [`DEFAULT_TAU_WEIGHT`], [`DEFAULT_STEP_ITERATIONS`]), checked by
-    /// [`Mpc::new`].
+    /// [`Mpc::new`](super::Mpc::new).
     pub fn new(mechanism: Mechanism, model: Model, dt: f64, horizon: usize, tau_max: Vector3<f64>) -> Self {
         MpcSettings {
             mechanism,
@@ -153,7 +153,7 @@ impl Reference<'_> {
     }
 }
 
-/// The outcome of [`Mpc::solve`]; the sequence and its states are [`Mpc::solution`].
+/// The outcome of [`Mpc::solve`](super::Mpc::solve); the sequence and its states are [`Mpc::solution`](super::Mpc::solution).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Solution {
     /// J at the returned sequence
