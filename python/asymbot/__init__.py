@@ -39,25 +39,20 @@ identification of a real robot's masses, inertias and friction (``asymbot.identi
 (the C library, the C++ header) or a ``no_std`` Rust crate in ``docs/embedding.md``.
 """
 
-# the submodules that import neither matplotlib nor pinocchio at import time (``_aliases`` first:
-# it makes their documented paths importable)
+# the submodules that import neither matplotlib nor pinocchio at import time, at their documented
+# paths (``_aliases`` first: it makes ``import asymbot.plan`` and the like find the same modules)
 from . import (
     _aliases,  # noqa: F401 (imported for its effect)
-    animation,
-    control,
     design,
     export,
-    limits,
-    mpc,
-    optimize,
-    paper,
-    paths,
-    plan,
-    trajectories,
-    trajectory_csv,
-    validate,
-    workspace,
 )
+from .analysis import validate, workspace
+from .controllers import computed_torque as control
+from .controllers import mpc
+from .motion import paper, trajectories, trajectory_csv
+from .planning import optimize, paths, plan
+from .reports import animation
+from .robot import limits
 from .robot.errors import AsymbotError, ParameterError, SingularityError, WorkspaceError
 from .robot.mechanism import Mechanism
 from .robot.params import Params
