@@ -214,3 +214,76 @@ fn bad_input_names_the_grid_point() {
     g.pieces = vec![500, 499, 1];
     assert!(matches!(planner(mech, &g).plan(&g.path()), Err(Error::InvalidParameter { name: "pieces", .. })));
 }
+
+/// The Adept cycle of the fixture as a path (for the smooth plans, which evaluate it between
+/// grid points), its grid and the fixture.
+fn x1_cycle() -> (Mechanism, plan::path::Path, plan::path::Grid, Fixture) {
+    let path = plan::path::adept_cycle(Vector3::new(-0.1525, 0.0, 0.32), Axis::X1, 0.025, 0.305, 0.01).unwrap();
+    let grid = path.grid(1000, plan::path::BLEND_SHARE).unwrap();
+    (Mechanism::new(Params::paper()), path, grid, fixture())
+}
+
+/// The smooth plans (`Planner::plan_smooth`): sampled every 10 µs along the path, the efforts
+/// stay within tau_max and their rate within tau_rate_max (or the joint jerk within
+/// jerk_max), at rest at both ends; the window and the caps cost time over the bang-bang
+/// optimum, and the cycle times are those of `asymbot plan --tau-rate-max 20000,5000,5000` (or
+/// `--jerk-max 5000,50000,50000`; docs/planning.md: 0.4429 s, 0.5862 s) to 1e-12.
+#[test]
+fn a_smooth_plan_keeps_its_rate_limits_on_its_samples() {
+    let (mech, path, grid, f) = x1_cycle();
+    let optimum = planner(mech, &f).plan(&grid.task_path()).unwrap();
+    let rate = [20000.0, 5000.0, 5000.0];
+    let jerk = [5000.0, 50000.0, 50000.0];
+    for (smooth, python) in [((Some(rate), None), 0.4429383964007572), ((None, Some(jerk)), 0.5861677511165698)] {
+        let limits = Limits::efforts(f.tau_max).unwrap().with_smoothness(smooth.0, smooth.1).unwrap();
+        let mut p = Planner::new(mech, Model::Distributed, limits, MarginLimits::default());
+        let plan = p.plan_smooth(&path, &grid.task_path()).unwrap();
+        let law = &plan.law;
+        assert_eq!(plan.optimum, optimum);
+        assert!(law.window() > 0.0 && law.duration() > optimum && law.duration() < 1.5 * optimum);
+        assert_eq!(law.duration(), p.profile().duration + 2.0 * law.window());
+        assert!((law.duration() - python).abs() <= 1e-12 * python, "{}", law.duration());
+        let dt = 1e-5;
+        let t = law.sample_times(dt).unwrap();
+        let st = law.states(&mech, Model::Distributed, &path, &t).unwrap();
+        let (n, last) = (t.len(), t.len() - 1);
+        for i in 0..n {
+            for j in 0..3 {
+                assert!(st.tau[3 * i + j].abs() <= f.tau_max[j], "tau at {}", t[i]);
+            }
+        }
+        let (values, limit) = match smooth {
+            (Some(r), _) => (&st.tau, r),
+            (_, Some(j)) => (&st.qdd, j),
+            _ => unreachable!("a rate or jerk limit"),
+        };
+        let mut worst = 0.0f64;
+        for i in 0..last - 1 {
+            for j in 0..3 {
+                worst = worst.max((values[3 * (i + 1) + j] - values[3 * i + j]).abs() / dt / limit[j]);
+            }
+        }
+        assert!(worst <= 1.0 && worst > 0.5, "{worst}");
+        assert!(st.qd[..3].iter().chain(&st.qd[3 * last..]).all(|v| v.abs() < 1e-12));
+        assert!((row(&st.x, last) - path.start()).amax() < 1e-12);
+    }
+}
+
+/// Without an effort-rate or jerk limit `plan_smooth` is the bang-bang plan: window 0, the
+/// law at the grid times gives the profile's s and ṡ.
+#[test]
+fn plan_smooth_without_rate_limits_is_the_bang_bang_plan() {
+    let (mech, path, grid, f) = x1_cycle();
+    let mut p = planner(mech, &f);
+    let plan = p.plan_smooth(&path, &grid.task_path()).unwrap();
+    let prof = p.profile();
+    assert_eq!((plan.law.window(), plan.law.duration(), plan.optimum), (0.0, prof.duration, prof.duration));
+    let durations: Vec<f64> = plan.law.stroke_durations().collect();
+    assert_eq!(durations.len(), 2);
+    for i in [1, 250, 700] {
+        let (k, [s, sd, _]) = plan.law.at(prof.t[i]);
+        assert_eq!(k, grid.stroke()[i]);
+        assert!((s - grid.s()[i]).abs() < 1e-12 && (sd - prof.sd[i]).abs() < 1e-9 * prof.sd[i], "{i}");
+    }
+    assert!(matches!(plan.law.sample_times(0.0), Err(Error::InvalidParameter { name: "dt", .. })));
+}

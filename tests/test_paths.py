@@ -216,6 +216,23 @@ def test_the_rust_path_is_the_python_path(case: str) -> None:
     agree(moved.grid(500)[2], py.translated((0.01, -0.02, 0.0)).grid(500).x, 0.5)
 
 
+@pytest.mark.parametrize("case", RUST_CASES)
+def test_a_python_path_has_its_twin_in_the_core(case: str) -> None:
+    """Path.core(), which the core's smooth planner and a plan's sampling evaluate, gives this
+    path's values to the last bit, translated paths too."""
+    py = RUST_CASES[case][0]()
+    for path in (py, py.translated((0.013, -0.021, 0.004))):
+        core = path.core()
+        assert core is path.core()
+        s = np.concatenate([np.linspace(-0.01, path.length + 0.01, 4001), path.starts])
+        stroke = np.clip(np.searchsorted(path.starts, s, side="right") - 1, 0, len(path.strokes) - 1)
+        for a, b in zip(core.evaluate(s, stroke), path.evaluate(s, stroke)):
+            np.testing.assert_array_equal(a, b)
+        assert core.length == path.length and core.starts == tuple(path.starts)
+    with pytest.raises(asymbot_rs.AsymbotError, match="pieces"):
+        asymbot_rs.Path._from_pieces([(np.zeros((2, 3)), 0.0, [(0.0, 0.0, np.zeros((2, 3)))])])
+
+
 def test_the_rust_builders_refuse_what_python_refuses() -> None:
     p, r = paths.adept_cycle(radius=0.01), asymbot_rs.Path.adept_cycle()
     # the same grid is named as the smallest that would do

@@ -1,6 +1,6 @@
 """The compiled core of asymbot (Rust): ``Mechanism`` with scalar and batched calls, the
 ``ComputedTorque`` and ``Mpc`` controllers, ``Path`` (task-space paths and their grid for the
-planner), the exceptions, the constants of the core, and the SIMD level of the batched calls
+planner), ``TimeLaw`` (the time law of a plan, which samples it), the exceptions, the constants of the core, and the SIMD level of the batched calls
 (``simd_level()``, ``simd_levels()``). It stands on its own: nothing here imports the
 ``asymbot`` package."""
 
@@ -18,6 +18,7 @@ from ._core import (
     ParameterError,
     Path,
     SingularityError,
+    TimeLaw,
     WorkspaceError,
     __version__,
     complete_params,
@@ -39,6 +40,7 @@ __all__ = [
     "ParameterError",
     "Path",
     "SingularityError",
+    "TimeLaw",
     "WorkspaceError",
     "__version__",
     "complete_params",

@@ -35,6 +35,8 @@ from functools import lru_cache
 
 import numpy as np
 
+from asymbot_rs import Path as _CorePath
+
 from ..motion.trajectories import MEASURES, Tolerances, margins
 from ..robot.errors import ParameterError, SingularityError, WorkspaceError
 
@@ -295,6 +297,7 @@ class Path:
         self.starts = np.concatenate([[0.0], np.cumsum(lengths)[:-1]])
         self.length = float(lengths.sum())
         self._grids: dict[tuple[int, float], Grid] = {}  # grid() is asked for the same grid again and again
+        self._core: _CorePath | None = None
 
     def arc_length(self) -> float:
         """The geometric length of the whole path (m)."""
@@ -396,6 +399,14 @@ class Path:
                 if intervals < MIN_BLEND_INTERVALS * (1.0 - 1e-9) and (worst is None or intervals < worst[3]):
                     worst = (k, s0, s1, float(intervals))
         return worst
+
+    def core(self) -> _CorePath:
+        """The same path as an ``asymbot_rs.Path`` (the core's, which the smooth planner and
+        the sampling of a plan evaluate), its values this path's to the last bit; made once."""
+        if self._core is None:
+            self._core = _CorePath._from_pieces(
+                [(st.points, st.radius, [(q.s0, q.s1, q.control) for q in st._pieces]) for st in self.strokes])
+        return self._core
 
     def translated(self, offset: Sequence[float]) -> Path:
         """The same path moved by ``offset`` (m)."""

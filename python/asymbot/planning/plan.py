@@ -6,13 +6,16 @@ kinematics, q′ and q″ from the Jacobians), writes the efforts as τ = a s̈ 
 friction) from three inverse-dynamics evaluations per grid point and runs TOPP-RA
 (reachability analysis, Pham & Pham 2018) with every one-step problem in closed form. The
 result, a :class:`Plan`, is the bang-bang optimum: on all but the switching intervals some
-limit is met. ``sample(dt)`` gives t, q, q̇, q̈, x, τ recomputed by the model.
+limit is met. ``sample(dt)`` gives t, q, q̇, q̈, x, τ recomputed by the model, in one call of
+the core (``asymbot_rs.TimeLaw.states``) that evaluates the time law, the core's twin of the
+path (:meth:`asymbot.paths.Path.core`) and the model.
 
 ``tau_rate_max=`` or ``jerk_max=`` give a smooth plan instead: the time law s(t) of a bang-bang
 plan is passed through a moving average over a window W in time (the FIR smoothing of
 Biagiotti & Melchiorri), which makes s̈ continuous and s⃛ bounded, at the cost of W per
 stroke; where the smoothed plan, checked every 10 µs, exceeds a limit, the bang-bang plan
-under it gets a local cap on ṡ and is planned again, until every limit holds. The bang-bang
+under it gets a local cap on ṡ and is planned again, until every limit holds (in the core,
+``asymbot::plan::Planner::plan_smooth``, in one call). The bang-bang
 time is a lower bound on any plan under the extra limit, so ``Plan.gap`` bounds the smooth
 plan's distance from the optimum.
 
@@ -24,14 +27,14 @@ limits allow. docs/planning.md has the method, the discretisation error and the 
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
 
 from asymbot_rs import Mechanism as _Core
+from asymbot_rs import TimeLaw as _TimeLaw
 
 from ..motion.trajectories import Tolerances, quintic
 from ..robot.errors import ParameterError
@@ -53,12 +56,6 @@ __all__ = [
 
 #: Names of the constraint codes of :attr:`Plan.active` (255: a stroke's last point).
 ACTIVE = ("tau1", "tau2", "tau3", "qd1", "qd2", "qd3", "qdd1", "qdd2", "qdd3")
-
-#: Time step of the smooth plan's check (s), at most; and at most this fraction of the window.
-_CHECK_DT, _CHECK_STEPS_PER_WINDOW = 1e-5, 100
-
-#: Bang-bang plans a smooth plan may take (every 10th also widens the window).
-_SMOOTH_ATTEMPTS = 60
 
 
 # The functional form keeps the field types objects: the class form's string annotations
@@ -100,49 +97,6 @@ def _margins(tol: Tolerances | None) -> tuple[float, float, float]:
 
 
 @dataclass(frozen=True, eq=False)
-class _Law:
-    """The time law of one stroke of a bang-bang plan, in local time from 0: s̈ constant on
-    each grid interval. Before 0 and after ``duration`` the stroke is at rest at its ends."""
-
-    t: np.ndarray
-    s: np.ndarray
-    sd: np.ndarray
-    sdd: np.ndarray
-    area: np.ndarray  # ∫_0^t s dt at the grid times
-
-    @classmethod
-    def of(cls, t, s, sd, sdd) -> _Law:
-        h = np.diff(t)
-        step = s[:-1] * h + 0.5 * sd[:-1] * h**2 + sdd[:-1] * h**3 / 6.0
-        return cls(t - t[0], s, sd, sdd, np.concatenate([[0.0], np.cumsum(step)]))
-
-    @property
-    def duration(self) -> float:
-        return float(self.t[-1])
-
-    def at(self, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """s, ṡ, s̈ and ∫_0^τ s at local times ``tau`` (any real)."""
-        T = self.duration
-        c = np.clip(tau, 0.0, T)
-        i = np.clip(np.searchsorted(self.t, c, side="right") - 1, 0, self.t.size - 2)
-        h = c - self.t[i]
-        v, a = self.sd[i], self.sdd[i]
-        s = np.minimum(self.s[i] + v * h + 0.5 * a * h**2, self.s[-1])
-        sd = np.maximum(v + a * h, 0.0)
-        area = self.area[i] + self.s[i] * h + 0.5 * v * h**2 + a * h**3 / 6.0
-        # at rest at the ends outside [0, T]
-        area = area + np.where(tau < 0.0, self.s[0] * tau, 0.0) + np.where(tau > T, self.s[-1] * (tau - T), 0.0)
-        inside = (tau >= 0.0) & (tau <= T)
-        return s, np.where(inside, sd, 0.0), np.where(inside, a, 0.0), area
-
-    def smoothed(self, tau: np.ndarray, w: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """s, ṡ, s̈ of the moving average of s over [τ − w, τ]."""
-        s1, sd1, _, a1 = self.at(tau)
-        s0, sd0, _, a0 = self.at(tau - w)
-        return (a1 - a0) / w, (s1 - s0) / w, (sd1 - sd0) / w
-
-
-@dataclass(frozen=True, eq=False)
 class Plan:
     """A timed motion along a path. The grid arrays (N,) describe the bang-bang plan the
     motion is built on: ``s``, its ``stroke``, the time ``t``, ṡ ``sd``, s̈ ``sdd`` on the
@@ -153,7 +107,8 @@ class Plan:
     ``duration`` is the time of the whole path (s); for a smooth plan it includes the window
     ``window`` per stroke, and the bang-bang plan it smooths ran under caps on ṡ (in
     ``sd_max``); ``optimum`` is the bang-bang time without them, a lower bound on any plan
-    under the extra limits (``gap`` = duration/optimum − 1).
+    under the extra limits (``gap`` = duration/optimum − 1). ``law`` is the time law s(t)
+    (``asymbot_rs.TimeLaw``), which samples the plan in the core.
     """
 
     mech: _Core
@@ -172,10 +127,10 @@ class Plan:
     usage: np.ndarray
     duration: float
     optimum: float
+    law: _TimeLaw = field(repr=False)
     window: float = 0.0
     tau_rate_max: np.ndarray | None = None
     jerk_max: np.ndarray | None = None
-    _laws: tuple[_Law, ...] = field(default=(), repr=False)
 
     @property
     def grid(self) -> int:
@@ -194,57 +149,34 @@ class Plan:
 
     @property
     def stroke_durations(self) -> np.ndarray:
-        return np.array([law.duration + self.window for law in self._laws])
+        return self.law.stroke_durations
 
     def timing(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(stroke, s, ṡ, s̈) at times ``t`` (N,) in [0, duration] (clipped)."""
-        t = np.clip(np.atleast_1d(np.asarray(t, dtype=float)), 0.0, self.duration)
-        ends = np.cumsum(self.stroke_durations)
-        starts = ends - self.stroke_durations
-        k = np.clip(np.searchsorted(ends, t, side="right"), 0, len(self._laws) - 1)
-        s, sd, sdd = (np.empty_like(t) for _ in range(3))
-        for j, law in enumerate(self._laws):
-            sel = k == j
-            if not np.any(sel):
-                continue
-            tau = t[sel] - starts[j]
-            if self.window > 0.0:
-                s[sel], sd[sel], sdd[sel] = law.smoothed(tau, self.window)
-            else:
-                s[sel], sd[sel], sdd[sel], _ = law.at(tau)
-        return k, s, sd, sdd
+        return self.law.at(np.atleast_1d(np.asarray(t, dtype=float)))
 
     def states(self, t) -> PlanSamples:
-        """q, q̇, q̈, x and τ (recomputed by the model) at times ``t``."""
+        """q, q̇, q̈, x and τ (recomputed by the model) at times ``t``, in one call of the core
+        that evaluates the time law, the path and the model."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
-        k, s, sd, sdd = self.timing(t)
-        x, xp, xpp = self.path.evaluate(s, k)
-        mech = self.mech
-        q = np.asarray(mech.inverse_kinematics(x))
-        qd = np.asarray(mech.joint_rates(q, xp * sd[:, None]))
-        qdd = np.asarray(mech.joint_accelerations(q, qd, xp * sdd[:, None] + xpp * (sd * sd)[:, None]))
-        tau = np.asarray(mech.inverse_dynamics(q, qd, qdd, self.model))
+        q, qd, qdd, x, tau = self.law.states(self.mech, self.path.core(), t, self.model)
         return PlanSamples(t, q, qd, qdd, x, tau)
 
     def sample(self, dt: float = 1e-3) -> PlanSamples:
         """The plan every ``dt`` s from 0, plus the final instant: t (N,) and q, q̇, q̈, x, τ
-        (N, 3), τ recomputed by the model at the sampled states."""
-        if not (math.isfinite(dt) and dt > 0.0):
-            raise ParameterError(f"dt must be finite and > 0, got {dt}")
-        t = np.arange(int(math.floor(self.duration / dt)) + 1) * dt
-        if self.duration - t[-1] > 1e-12 * self.duration:
-            t = np.append(t, self.duration)
-        return self.states(t)
+        (N, 3), τ recomputed by the model at the sampled states; ``dt`` finite and > 0."""
+        return self.states(self.law.sample_times(dt))
 
 
-def _bang_bang(mech, path: Path, g: Grid, tau_max, qd_max, qdd_max, model: Model, margins, sd_cap=None) -> Plan:
-    out = mech.time_optimal(g.s, g.x, g.xp, g.xpp, list(g.pieces), tau_max, qd_max=qd_max, qdd_max=qdd_max,
-                            model=model, margins=margins, sd_cap=sd_cap)
-    duration, t, sd, sdd, sd_max, active, usage = out
-    ends = np.cumsum(g.pieces)
-    laws = tuple(_Law.of(t[e - n:e], g.s[e - n:e], sd[e - n:e], sdd[e - n:e]) for n, e in zip(g.pieces, ends))
-    return Plan(mech, path, model, np.asarray(tau_max, float), np.asarray(qd_max, float), np.asarray(qdd_max, float),
-                g.s, g.stroke, t, sd, sdd, sd_max, active, usage, float(duration), float(duration), _laws=laws)
+def _plan(mech, path: Path, g: Grid, limits, model: Model, out, rate=None, jerk=None) -> Plan:
+    """The :class:`Plan` of the core's (duration, t, sd, sdd, sd_max, active, usage[, window,
+    optimum])."""
+    duration, t, sd, sdd, sd_max, active, usage, *smooth = out
+    window, optimum = smooth if smooth else (0.0, duration)
+    law = _TimeLaw(g.s, list(g.pieces), t, sd, sdd, window, duration)
+    tau, qd, qdd = (np.asarray(v, float) for v in limits)
+    return Plan(mech, path, model, tau, qd, qdd, g.s, g.stroke, t, sd, sdd, sd_max, active, usage, float(duration),
+                float(optimum), law, float(window), rate, jerk)
 
 
 def time_optimal(
@@ -267,7 +199,8 @@ def time_optimal(
     ``grid`` points. The path must stay ``tolerances`` away from the singularities.
 
     ``tau_rate_max`` (N/s, N·m/s) or ``jerk_max`` (m/s³, rad/s³) ask for a smooth plan that
-    also keeps |τ̇_i| or the joint jerk |q⃛_i| within them (see the module docstring).
+    also keeps |τ̇_i| or the joint jerk |q⃛_i| within them (see the module docstring), planned
+    by the core in one call (``Mechanism.time_optimal_smooth``).
 
     Raises ``WorkspaceError``/``SingularityError`` where the path leaves the usable workspace
     and ``ParameterError`` for limits that are not > 0, that cannot hold the robot still
@@ -276,86 +209,20 @@ def time_optimal(
     """
     mech = _mechanism(mech)
     model = check_model(model)
-    tau, qd, qdd = _limits(tau_max, qd_max, qdd_max)
+    limits = _limits(tau_max, qd_max, qdd_max)
+    tau, qd, qdd = limits
     g = path.grid(grid)
     path.check_grid(g)
     margins = _margins(tolerances)
-    plan = _bang_bang(mech, path, g, tau, qd, qdd, model, margins)
     if tau_rate_max is None and jerk_max is None:
-        return plan
+        out = mech.time_optimal(g.s, g.x, g.xp, g.xpp, list(g.pieces), tau, qd_max=qd, qdd_max=qdd, model=model,
+                                margins=margins)
+        return _plan(mech, path, g, limits, model, out)
     rate = None if tau_rate_max is None else _limit("tau_rate_max", tau_rate_max)
     jerk = None if jerk_max is None else _limit("jerk_max", jerk_max)
-    return _smooth(plan, g, margins, rate, jerk)
-
-
-def _smooth(opt: Plan, g: Grid, margins, rate: np.ndarray | None, jerk: np.ndarray | None) -> Plan:
-    """The FIR-smoothed plan (module docstring): the time law of a bang-bang plan averaged over
-    a window w; where the smoothed plan exceeds a limit on the check grid, the bang-bang plan
-    under it gets a cap on ṡ (over the stretch of path the window averaged there) and is
-    planned again, until every limit holds."""
-    mech, path = opt.mech, opt.path
-    # a full swing of the efforts (or accelerations) spread over w meets the rate limit
-    w = 0.0
-    if rate is not None:
-        w = max(w, float(np.max(2.0 * opt.tau_max / rate)))
-    if jerk is not None:
-        qdd = np.max(np.abs(opt.sample(opt.duration / 2000.0).qdd), axis=0)
-        w = max(w, float(np.max(2.0 * qdd / jerk)))
-    w *= 1.05
-    cap = np.full(g.s.size, np.inf)
-    for attempt in range(_SMOOTH_ATTEMPTS):
-        base = _bang_bang(mech, path, g, opt.tau_max, opt.qd_max, opt.qdd_max, opt.model, margins, cap)
-        cand = replace(base, optimum=opt.duration, window=w, tau_rate_max=rate, jerk_max=jerk,
-                       duration=base.duration + w * len(base._laws))
-        t, factor = _violations(cand)
-        if factor is None:
-            return cand
-        # lower the speed of the bang-bang plan over what each violating instant averaged
-        k, _, _, _ = cand.timing(t)
-        ends = np.cumsum(cand.stroke_durations)
-        local = t - (ends - cand.stroke_durations)[k]
-        for j in range(len(base._laws)):
-            sel = k == j
-            if not np.any(sel):
-                continue
-            law = base._laws[j]
-            lo, hi = law.at(local[sel] - w)[0], law.at(local[sel])[0]
-            mine = np.flatnonzero(g.stroke == j)
-            for a, b, f in zip(lo, hi, factor[sel]):
-                i = mine[(g.s[mine] >= a) & (g.s[mine] <= b)]
-                cap[i] = np.minimum(cap[i], np.maximum(base.sd[i], 1e-9) * f * (1.0 - 1e-3))
-        if attempt % 10 == 9:
-            w *= 1.25  # the caps alone do not converge: smooth more
-    raise ParameterError("no smooth plan meets the limits: raise tau_rate_max or jerk_max")
-
-
-def _violations(plan: Plan) -> tuple[np.ndarray, np.ndarray | None]:
-    """The instants of the check grid (10 µs, w/100 if finer) where the smooth ``plan`` exceeds a limit, and for
-    each the factor on ṡ that would bring it back (an effort or acceleration scales about as
-    ṡ², a rate as ṡ, an effort rate or jerk as ṡ³); (t, None) if every limit holds."""
-    dt = min(_CHECK_DT, plan.window / _CHECK_STEPS_PER_WINDOW)
-    t = np.arange(int(math.floor(plan.duration / dt)) + 1) * dt
-    st = plan.states(t)
-    factor = np.ones(t.size)
-
-    def over(values: np.ndarray, limit: np.ndarray, power: float) -> None:
-        r = np.max(np.abs(values) / limit, axis=1)
-        np.minimum(factor, np.where(r > 1.0, np.maximum(r, 1.0) ** (-1.0 / power), 1.0), out=factor)
-
-    def rate_over(values: np.ndarray, limit: np.ndarray) -> None:
-        r = np.max(np.abs(np.diff(values, axis=0)) / dt / limit, axis=1)
-        r = np.maximum(np.append(r, 0.0), np.insert(r, 0, 0.0))  # each sample takes its two intervals
-        np.minimum(factor, np.where(r > 1.0, np.maximum(r, 1.0) ** (-1.0 / 3.0), 1.0), out=factor)
-
-    over(st.tau, plan.tau_max, 2.0)
-    over(st.qd, plan.qd_max, 1.0)
-    over(st.qdd, plan.qdd_max, 2.0)
-    if plan.tau_rate_max is not None:
-        rate_over(st.tau, plan.tau_rate_max)
-    if plan.jerk_max is not None:
-        rate_over(st.qdd, plan.jerk_max)
-    bad = factor < 1.0
-    return (t[bad], factor[bad]) if np.any(bad) else (t, None)
+    out = mech.time_optimal_smooth(path.core(), g.s, g.x, g.xp, g.xpp, list(g.pieces), tau, qd_max=qd, qdd_max=qdd,
+                                   tau_rate_max=rate, jerk_max=jerk, model=model, margins=margins)
+    return _plan(mech, path, g, limits, model, out, rate, jerk)
 
 
 def durations(

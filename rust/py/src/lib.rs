@@ -63,6 +63,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<mechanism::PyMechanism>()?;
     m.add_class::<control::PyComputedTorque>()?;
     m.add_class::<path::PyPath>()?;
+    m.add_class::<plan::PyTimeLaw>()?;
     m.add_class::<mpc::PyMpc>()?;
     m.add_class::<mpc::PyMpcSolution>()?;
     m.add_function(wrap_pyfunction!(params::complete_params, m)?)?;

@@ -9,7 +9,7 @@ use pyo3::types::PyTuple;
 use super::convert::{core_err, output, rows, run, vec3, ArrayIn, Real};
 use super::ParameterError;
 use asymbot::nalgebra::Vector3;
-use asymbot::plan::path::{self, Axis, Path, BLEND_SHARE};
+use asymbot::plan::path::{self, Axis, Path, Piece, Stroke, BLEND_SHARE};
 use asymbot::BatchError;
 
 /// Path(points, radius=0.0): a path of strokes, each run from rest to rest: straight segments
@@ -18,7 +18,7 @@ use asymbot::BatchError;
 /// stroke_lengths[k]]. Built as the polyline through `points` or by `Path.adept_cycle`.
 #[pyclass(name = "Path", module = "asymbot_rs", frozen)]
 pub(crate) struct PyPath {
-    inner: Path,
+    pub(crate) inner: Path,
 }
 
 /// The (K, 3) rows of an array argument, as points.
@@ -31,7 +31,7 @@ fn points(name: &str, a: &ArrayIn<'_>) -> PyResult<Vec<Vector3<f64>>> {
 }
 
 /// A new (N, 3) array of the rows `values` (3N values).
-fn array3<'py>(py: Python<'py>, batch: Option<usize>, values: &[f64]) -> Bound<'py, PyAny> {
+pub(crate) fn array3<'py>(py: Python<'py>, batch: Option<usize>, values: &[f64]) -> Bound<'py, PyAny> {
     let a = output(py, batch, &[3]);
     // SAFETY: the array was just made and nothing else refers to it
     unsafe { a.as_slice_mut() }.expect("a new array is contiguous").copy_from_slice(values);
@@ -76,6 +76,34 @@ impl PyPath {
         let p = self::points("points", &points)?;
         let inner = py.detach(|| path::polyline(&p, radius.0)).map_err(core_err(py))?;
         Ok(PyPath { inner })
+    }
+
+    /// _from_pieces(strokes) -> Path: the path of the strokes of a Python `asymbot.paths.Path`,
+    /// each (points (K, 3), radius, pieces), a piece (s0, s1, control): a segment's control
+    /// (2, 3) its start and unit direction, a blend's (6, 3) its Bézier points B0…B5; the
+    /// same path, whose values are Python's to the last bit.
+    #[staticmethod]
+    #[allow(clippy::type_complexity)] // the nesting of the Python call
+    fn _from_pieces(py: Python<'_>, strokes: Vec<(ArrayIn<'_>, f64, Vec<(f64, f64, ArrayIn<'_>)>)>) -> PyResult<Self> {
+        let mut out = Vec::with_capacity(strokes.len());
+        for (pts, radius, pieces) in &strokes {
+            let mut made = Vec::with_capacity(pieces.len());
+            for &(s0, s1, ref control) in pieces {
+                let c = self::points("control", control)?;
+                made.push(match c.as_slice() {
+                    [start, dir] => Piece::Segment { s0, s1, start: *start, dir: *dir },
+                    [b0, b1, b2, b3, b4, b5] => Piece::Blend { s0, s1, control: [*b0, *b1, *b2, *b3, *b4, *b5] },
+                    _ => {
+                        return Err(PyValueError::new_err(format!(
+                            "control must have shape (2, 3) or (6, 3), got ({}, 3)",
+                            c.len()
+                        )))
+                    }
+                });
+            }
+            out.push(Stroke::from_pieces(&self::points("points", pts)?, *radius, made).map_err(core_err(py))?);
+        }
+        Ok(PyPath { inner: Path::new(out).map_err(core_err(py))? })
     }
 
     /// The range of s (m).

@@ -1,5 +1,6 @@
 //! Time-optimal path parameterisation (`asymbot::plan`) as methods of `asymbot_rs.Mechanism`:
-//! one path with its profile, or the durations of many translated copies of it.
+//! one path with its profile, its smooth plan, or the durations of many translated copies of
+//! it; and `asymbot_rs.TimeLaw`, the time law of a plan, which samples it.
 
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::PyValueError;
@@ -8,8 +9,9 @@ use pyo3::types::PyTuple;
 
 use super::convert::{core_err, output, parse_errors, parse_model, rows, to_pyerr, vec3, ArrayIn, Errors};
 use super::mechanism::PyMechanism;
+use super::path::{array3, PyPath};
 use asymbot::batch::OnError;
-use asymbot::plan::{self, Limits, MarginLimits, Planner, TaskPath};
+use asymbot::plan::{self, Limits, MarginLimits, Planner, TaskPath, TimeLaw};
 use asymbot::{Error, Model};
 
 /// The path's arrays: s (N,), x, xp, xpp (N, 3) and the piece lengths.
@@ -68,24 +70,55 @@ fn triple(name: &str, v: Option<&Bound<'_, PyAny>>) -> PyResult<[f64; 3]> {
     Ok(vec3(name, &v.extract::<ArrayIn<'_>>()?)?.into())
 }
 
-/// The planner of the arguments.
+/// An optional limit triple (None: no such limit).
+fn optional(name: &str, v: Option<&Bound<'_, PyAny>>) -> PyResult<Option<[f64; 3]>> {
+    v.filter(|v| !v.is_none()).map(|v| triple(name, Some(v))).transpose()
+}
+
+/// The planner of the arguments (`smooth`: tau_rate_max and jerk_max).
+#[allow(clippy::too_many_arguments)]
 fn planner(
     py: Python<'_>,
     m: &PyMechanism,
     tau_max: &Bound<'_, PyAny>,
     qd_max: Option<&Bound<'_, PyAny>>,
     qdd_max: Option<&Bound<'_, PyAny>>,
+    smooth: [Option<&Bound<'_, PyAny>>; 2],
     model: Option<&Bound<'_, PyAny>>,
     margins: Option<(f64, f64, f64)>,
 ) -> PyResult<Planner> {
     let err = core_err(py);
+    let [rate, jerk] = smooth;
+    let (rate, jerk) = (optional("tau_rate_max", rate)?, optional("jerk_max", jerk)?);
     let limits = Limits::new(triple("tau_max", Some(tau_max))?, triple("qd_max", qd_max)?, triple("qdd_max", qdd_max)?)
+        .and_then(|l| l.with_smoothness(rate, jerk))
         .map_err(&err)?;
     let margins = match margins {
         Some((d, j, p)) => MarginLimits::new(d, j, p).map_err(err)?,
         None => MarginLimits::default(),
     };
     Ok(Planner::new(m.inner, parse_model(model, Model::Distributed)?, limits, margins))
+}
+
+/// (duration, t, sd, sdd, sd_max, active, usage) of the planner's last plan (n grid points).
+fn profile<'py>(py: Python<'py>, p: &Planner, n: usize, duration: f64) -> PyResult<Vec<Bound<'py, PyAny>>> {
+    let prof = p.profile();
+    let arrays = [prof.t, prof.sd, prof.sdd, prof.sd_max, prof.usage].map(|v| {
+        let a = output(py, Some(n), &[]);
+        a.readwrite().as_slice_mut().expect("a new array is contiguous").copy_from_slice(v);
+        a
+    });
+    let active = PyArray1::from_slice(py, prof.active);
+    let [t, sd, sdd, sd_max, usage] = arrays;
+    Ok(vec![
+        duration.into_pyobject(py)?.into_any(),
+        t.into_any(),
+        sd.into_any(),
+        sdd.into_any(),
+        sd_max.into_any(),
+        active.into_any(),
+        usage.into_any(),
+    ])
 }
 
 #[pymethods]
@@ -121,30 +154,54 @@ impl PyMechanism {
         margins: Option<(f64, f64, f64)>,
         sd_cap: Option<ArrayIn<'py>>,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        let mut p = planner(py, self, &tau_max, qd_max.as_ref(), qdd_max.as_ref(), model.as_ref(), margins)?;
+        let mut p =
+            planner(py, self, &tau_max, qd_max.as_ref(), qdd_max.as_ref(), [None, None], model.as_ref(), margins)?;
         let path = PathIn::new(&s, &x, &xp, &xpp, pieces, sd_cap.as_ref())?;
         let n = path.s.len();
         let duration = py.detach(|| p.plan(&path.path())).map_err(core_err(py))?;
-        let prof = p.profile();
-        let arrays = [prof.t, prof.sd, prof.sdd, prof.sd_max, prof.usage].map(|v| {
-            let a = output(py, Some(n), &[]);
-            a.readwrite().as_slice_mut().expect("a new array is contiguous").copy_from_slice(v);
-            a
-        });
-        let active = PyArray1::from_slice(py, prof.active);
-        let [t, sd, sdd, sd_max, usage] = arrays;
-        PyTuple::new(
-            py,
-            [
-                duration.into_pyobject(py)?.into_any(),
-                t.into_any(),
-                sd.into_any(),
-                sdd.into_any(),
-                sd_max.into_any(),
-                active.into_any(),
-                usage.into_any(),
-            ],
-        )
+        PyTuple::new(py, profile(py, &p, n, duration)?)
+    }
+
+    /// time_optimal_smooth(path, s, x, xp, xpp, pieces, tau_max, *, qd_max=None,
+    /// qdd_max=None, tau_rate_max=None, jerk_max=None, model="distributed",
+    /// margins=DEFAULT_MARGINS) -> (duration, t, sd, sdd, sd_max, active, usage, window,
+    /// optimum).
+    ///
+    /// The smooth plan of `asymbot::plan::Planner::plan_smooth` along the `asymbot_rs.Path`
+    /// `path`, sampled on the grid s, x, xp, xpp, pieces of `time_optimal` (its grid): the
+    /// bang-bang plan under caps on ṡ whose time law, averaged over `window` (s), keeps every
+    /// limit, |τ̇| ≤ tau_rate_max and |q⃛| ≤ jerk_max too, on a check every 10 µs. Returns
+    /// what `time_optimal` returns of that bang-bang plan, with `duration` its time plus the
+    /// window per stroke, the window and the bang-bang time without the caps (`optimum`).
+    /// Without tau_rate_max and jerk_max: the bang-bang plan, window 0.
+    #[pyo3(signature = (path, s, x, xp, xpp, pieces, tau_max, *, qd_max = None, qdd_max = None, tau_rate_max = None, jerk_max = None, model = None, margins = None))]
+    fn time_optimal_smooth<'py>(
+        &self,
+        py: Python<'py>,
+        path: PyRef<'py, PyPath>,
+        s: ArrayIn<'py>,
+        x: ArrayIn<'py>,
+        xp: ArrayIn<'py>,
+        xpp: ArrayIn<'py>,
+        pieces: Vec<usize>,
+        tau_max: Bound<'py, PyAny>,
+        qd_max: Option<Bound<'py, PyAny>>,
+        qdd_max: Option<Bound<'py, PyAny>>,
+        tau_rate_max: Option<Bound<'py, PyAny>>,
+        jerk_max: Option<Bound<'py, PyAny>>,
+        model: Option<Bound<'py, PyAny>>,
+        margins: Option<(f64, f64, f64)>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let smooth = [tau_rate_max.as_ref(), jerk_max.as_ref()];
+        let mut p = planner(py, self, &tau_max, qd_max.as_ref(), qdd_max.as_ref(), smooth, model.as_ref(), margins)?;
+        let grid = PathIn::new(&s, &x, &xp, &xpp, pieces, None)?;
+        let n = grid.s.len();
+        let route = &path.inner;
+        let plan = py.detach(|| p.plan_smooth(route, &grid.path())).map_err(core_err(py))?;
+        let mut out = profile(py, &p, n, plan.law.duration())?;
+        out.push(plan.law.window().into_pyobject(py)?.into_any());
+        out.push(plan.optimum.into_pyobject(py)?.into_any());
+        PyTuple::new(py, out)
     }
 
     /// time_optimal_durations(s, x, xp, xpp, pieces, offsets, tau_max, *, qd_max=None,
@@ -174,7 +231,7 @@ impl PyMechanism {
         errors: &str,
     ) -> PyResult<Bound<'py, PyAny>> {
         let errors = parse_errors(errors)?;
-        let p = planner(py, self, &tau_max, qd_max.as_ref(), qdd_max.as_ref(), model.as_ref(), margins)?;
+        let p = planner(py, self, &tau_max, qd_max.as_ref(), qdd_max.as_ref(), [None, None], model.as_ref(), margins)?;
         let path = PathIn::new(&s, &x, &xp, &xpp, pieces, None)?;
         let offsets = rows("offsets", &offsets)?;
         let k = offsets.batch.ok_or_else(|| PyValueError::new_err("offsets must have shape (K, 3)"))?;
@@ -196,5 +253,100 @@ impl PyMechanism {
         }
         let ok = codes.call_method1("__eq__", (0,))?;
         Ok(PyTuple::new(py, [times.into_any(), ok, codes.into_any()])?.into_any())
+    }
+}
+
+/// TimeLaw(s, pieces, t, sd, sdd, window, duration): the time law s(t) of a plan
+/// (`asymbot::plan::TimeLaw`): on each stroke's grid points s (N,) (`pieces` points a
+/// stroke) the bang-bang plan's time t, ṡ and s̈ (N,) (s̈ constant on each interval),
+/// averaged over `window` s for a smooth plan (0: none), of total time `duration` (s).
+#[pyclass(name = "TimeLaw", module = "asymbot_rs", frozen)]
+pub(crate) struct PyTimeLaw {
+    inner: TimeLaw,
+}
+
+/// The (N,) values of an argument.
+fn line(name: &str, a: &ArrayIn<'_>, n: usize) -> PyResult<Vec<f64>> {
+    match a.shape() {
+        [m] if *m == n => Ok(a.values().into_owned()),
+        shape => Err(PyValueError::new_err(format!("{name} must have shape ({n},), got {shape:?}"))),
+    }
+}
+
+#[pymethods]
+impl PyTimeLaw {
+    #[new]
+    #[pyo3(signature = (s, pieces, t, sd, sdd, window, duration))]
+    fn new(
+        s: ArrayIn<'_>,
+        pieces: Vec<usize>,
+        t: ArrayIn<'_>,
+        sd: ArrayIn<'_>,
+        sdd: ArrayIn<'_>,
+        window: f64,
+        duration: f64,
+    ) -> PyResult<Self> {
+        let n = s.shape().first().copied().unwrap_or(0);
+        let [s, t, sd, sdd] = [("s", &s), ("t", &t), ("sd", &sd), ("sdd", &sdd)].map(|(name, a)| line(name, a, n));
+        let (s, t, sd, sdd) = (s?, t?, sd?, sdd?);
+        if pieces.iter().sum::<usize>() != n || pieces.iter().any(|p| *p < 2) {
+            return Err(PyValueError::new_err(format!(
+                "pieces must add up to {n} grid points, each >= 2, got {pieces:?}"
+            )));
+        }
+        Ok(PyTimeLaw { inner: TimeLaw::new(&s, &pieces, [&t, &sd, &sdd], window, duration) })
+    }
+
+    /// The total time (s).
+    #[getter]
+    fn duration(&self) -> f64 {
+        self.inner.duration()
+    }
+
+    /// The time of each stroke, its window included (s).
+    #[getter]
+    fn stroke_durations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_iter(py, self.inner.stroke_durations())
+    }
+
+    /// at(t) -> (stroke, s, sd, sdd) at the times t (N,) (clipped to [0, duration]).
+    fn at<'py>(&self, py: Python<'py>, t: ArrayIn<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let n = t.shape().first().copied().unwrap_or(0);
+        let t = line("t", &t, n)?;
+        let (mut k, mut out) = (Vec::with_capacity(n), [0, 1, 2].map(|_| Vec::with_capacity(n)));
+        for &ti in &t {
+            let (stroke, v) = self.inner.at(ti);
+            k.push(stroke as i64);
+            for (o, v) in out.iter_mut().zip(v) {
+                o.push(v);
+            }
+        }
+        let [s, sd, sdd] = out.map(|v| PyArray1::from_vec(py, v).into_any());
+        PyTuple::new(py, [PyArray1::from_vec(py, k).into_any(), s, sd, sdd])
+    }
+
+    /// sample_times(dt) -> t: every dt s from 0, plus the final instant.
+    fn sample_times<'py>(&self, py: Python<'py>, dt: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        Ok(PyArray1::from_vec(py, self.inner.sample_times(dt).map_err(core_err(py))?))
+    }
+
+    /// states(mech, path, t, model="distributed") -> (q, qd, qdd, x, tau), each (N, 3): the
+    /// plan at the times t (N,) along the `asymbot_rs.Path` it was planned on, q from the
+    /// inverse kinematics of x(s(t)), q̇, q̈ from ẋ = x′ṡ, ẍ = x′s̈ + x″ṡ² and τ by the mass
+    /// `model`; in one call.
+    #[pyo3(signature = (mech, path, t, model = None))]
+    fn states<'py>(
+        &self,
+        py: Python<'py>,
+        mech: PyRef<'py, PyMechanism>,
+        path: PyRef<'py, PyPath>,
+        t: ArrayIn<'py>,
+        model: Option<Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let n = t.shape().first().copied().unwrap_or(0);
+        let t = line("t", &t, n)?;
+        let (m, model, route) = (mech.inner, parse_model(model.as_ref(), Model::Distributed)?, &path.inner);
+        let st = py.detach(|| self.inner.states(&m, model, route, &t)).map_err(core_err(py))?;
+        PyTuple::new(py, [&st.q, &st.qd, &st.qdd, &st.x, &st.tau].map(|v| array3(py, Some(n), v)))
     }
 }

@@ -7,17 +7,32 @@ use crate::error::{Error, Singularity};
 use crate::Limb;
 
 /// The actuators' limits: |τ_i| ≤ tau_max\[i\] (N, N·m, N·m), |q̇_i| ≤ qd_max\[i\] (m/s,
-/// rad/s, rad/s) and |q̈_i| ≤ qdd_max\[i\] (m/s², rad/s², rad/s²), each +∞ for none.
+/// rad/s, rad/s) and |q̈_i| ≤ qdd_max\[i\] (m/s², rad/s², rad/s²), each +∞ for none; and,
+/// for a smooth plan ([`Planner::plan_smooth`](super::Planner::plan_smooth)), optionally
+/// |τ̇_i| ≤ tau_rate_max\[i\] (N/s, N·m/s, N·m/s) and |q⃛_i| ≤ jerk_max\[i\] (m/s³, rad/s³,
+/// rad/s³).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Limits {
     tau_max: [f64; 3],
     qd_max: [f64; 3],
     qdd_max: [f64; 3],
+    tau_rate_max: Option<[f64; 3]>,
+    jerk_max: Option<[f64; 3]>,
 }
 
 const TAU_NAMES: [&str; 3] = ["tau_max[0]", "tau_max[1]", "tau_max[2]"];
 const QD_NAMES: [&str; 3] = ["qd_max[0]", "qd_max[1]", "qd_max[2]"];
 const QDD_NAMES: [&str; 3] = ["qdd_max[0]", "qdd_max[1]", "qdd_max[2]"];
+const TAU_RATE_NAMES: [&str; 3] = ["tau_rate_max[0]", "tau_rate_max[1]", "tau_rate_max[2]"];
+const JERK_NAMES: [&str; 3] = ["jerk_max[0]", "jerk_max[1]", "jerk_max[2]"];
+
+/// `Err(InvalidParameter)` naming the first component of `v` that is not > 0.
+fn positive(names: [&'static str; 3], v: [f64; 3]) -> Result<(), Error> {
+    match names.into_iter().zip(v).find(|(_, value)| !(*value > 0.0)) {
+        Some((name, value)) => Err(Error::InvalidParameter { name, value, requirement: "> 0 (inf for none)" }),
+        None => Ok(()),
+    }
+}
 
 impl Limits {
     /// Effort, rate and acceleration limits, each > 0 (+∞ for none); some effort or
@@ -25,9 +40,7 @@ impl Limits {
     /// would take no time.
     pub fn new(tau_max: [f64; 3], qd_max: [f64; 3], qdd_max: [f64; 3]) -> Result<Self, Error> {
         for (names, v) in [(TAU_NAMES, tau_max), (QD_NAMES, qd_max), (QDD_NAMES, qdd_max)] {
-            if let Some((name, value)) = names.into_iter().zip(v).find(|(_, value)| !(*value > 0.0)) {
-                return Err(Error::InvalidParameter { name, value, requirement: "> 0 (inf for none)" });
-            }
+            positive(names, v)?;
         }
         if !tau_max.iter().chain(&qdd_max).any(|v| v.is_finite()) {
             return Err(Error::InvalidParameter {
@@ -36,7 +49,16 @@ impl Limits {
                 requirement: "finite for some actuator (or some qdd_max finite): with no limit on the accelerations the motion takes no time",
             });
         }
-        Ok(Limits { tau_max, qd_max, qdd_max })
+        Ok(Limits { tau_max, qd_max, qdd_max, tau_rate_max: None, jerk_max: None })
+    }
+
+    /// These limits with an effort-rate limit and a jerk limit for a smooth plan (each > 0,
+    /// +∞ for none; `None`: no such limit).
+    pub fn with_smoothness(self, tau_rate_max: Option<[f64; 3]>, jerk_max: Option<[f64; 3]>) -> Result<Self, Error> {
+        for (names, v) in [(TAU_RATE_NAMES, tau_rate_max), (JERK_NAMES, jerk_max)] {
+            v.map_or(Ok(()), |v| positive(names, v))?;
+        }
+        Ok(Limits { tau_rate_max, jerk_max, ..self })
     }
 
     /// Effort limits only.
@@ -57,6 +79,16 @@ impl Limits {
     /// |q̈| limits (+∞: none).
     pub fn qdd_max(&self) -> [f64; 3] {
         self.qdd_max
+    }
+
+    /// |τ̇| limits of a smooth plan, if any.
+    pub fn tau_rate_max(&self) -> Option<[f64; 3]> {
+        self.tau_rate_max
+    }
+
+    /// Joint jerk limits |q⃛| of a smooth plan, if any.
+    pub fn jerk_max(&self) -> Option<[f64; 3]> {
+        self.jerk_max
     }
 }
 
@@ -131,5 +163,16 @@ mod tests {
         assert!(Limits::new([1.0; 3], [f64::NAN; 3], [1.0; 3]).is_err());
         assert!(MarginLimits::new(0.1, -0.1, 0.3).is_err());
         assert_eq!(Limits::efforts([2.0; 3]).unwrap().tau_max(), [2.0; 3]);
+        let smooth = Limits::efforts([2.0; 3]).unwrap();
+        assert!(matches!(
+            smooth.with_smoothness(Some([1.0, f64::NAN, 1.0]), None),
+            Err(Error::InvalidParameter { name: "tau_rate_max[1]", .. })
+        ));
+        assert!(matches!(
+            smooth.with_smoothness(None, Some([1.0, 1.0, 0.0])),
+            Err(Error::InvalidParameter { name: "jerk_max[2]", .. })
+        ));
+        let s = smooth.with_smoothness(None, Some([f64::INFINITY, 1.0, 1.0])).unwrap();
+        assert_eq!((s.tau_rate_max(), s.jerk_max()), (None, Some([f64::INFINITY, 1.0, 1.0])));
     }
 }

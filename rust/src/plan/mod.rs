@@ -26,13 +26,15 @@
 //! The modules: `limits` (the actuators' limits, the singularity margins), [`path`] (the
 //! path builders, their grid and the planner's view of it, [`TaskPath`]), `terms` (the
 //! efforts along a path), `constraints`, `topp` (the closed-form one-step problems),
-//! `planner` ([`Planner`]) and `batch` ([`durations`]).
+//! `planner` ([`Planner`]), `smooth` (smooth plans, [`Planner::plan_smooth`], and the time law
+//! of every plan, [`TimeLaw`]) and `batch` ([`durations`]).
 
 mod batch;
 mod constraints;
 mod limits;
 pub mod path;
 mod planner;
+mod smooth;
 mod terms;
 mod topp;
 
@@ -41,3 +43,4 @@ pub use constraints::NONE;
 pub use limits::{Limits, MarginLimits, DEFAULT_MARGINS};
 pub use path::TaskPath;
 pub use planner::{Planner, Profile};
+pub use smooth::{Samples, Smooth, TimeLaw};

@@ -26,8 +26,9 @@ const PASS_TOL: f64 = 1e-9;
 /// vectors are reused from one path to the next.
 #[derive(Clone, Debug)]
 pub struct Planner {
-    mech: Mechanism,
-    model: Model,
+    pub(super) mech: Mechanism,
+    pub(super) model: Model,
+    pub(super) limits: Limits,
     constraints: Constraints,
     margins: MarginLimits,
     points: Vec<Point>,
@@ -82,6 +83,7 @@ impl Planner {
         Planner {
             mech,
             model,
+            limits,
             constraints: Constraints::new(&limits),
             margins,
             points: Vec::new(),

@@ -159,6 +159,46 @@ impl Stroke {
         Ok(Stroke { points: points.to_vec(), radius, pieces, length: s })
     }
 
+    /// The stroke of `pieces` made elsewhere (Python's `asymbot.paths`, whose pieces these
+    /// are), through `points` (two or more, finite) with corner radius `radius` (m, ≥ 0):
+    /// the pieces must follow one another from s = 0, each over an increasing span, with
+    /// finite values and unit directions on the segments.
+    pub fn from_pieces(points: &[Vector3<f64>], radius: f64, pieces: Vec<Piece>) -> Result<Stroke, Error> {
+        check_points(points)?;
+        if !(radius.is_finite() && radius >= 0.0) {
+            return Err(Error::InvalidParameter { name: "radius", value: radius, requirement: "finite and >= 0" });
+        }
+        let mut s = 0.0;
+        for p in &pieces {
+            let (s0, s1) = p.span();
+            if s0 != s || !(s1 > s0 && s1.is_finite()) {
+                return Err(Error::InvalidParameter {
+                    name: "pieces",
+                    value: s0,
+                    requirement: "one after the other from s = 0, each over an increasing span",
+                });
+            }
+            let (finite, unit) = match p {
+                Piece::Segment { start, dir, .. } => {
+                    (start.iter().chain(dir.iter()).all(|v| v.is_finite()), (norm(dir) - 1.0).abs() <= 1e-12)
+                }
+                Piece::Blend { control, .. } => (control.iter().flat_map(|b| b.iter()).all(|v| v.is_finite()), true),
+            };
+            if !(finite && unit) {
+                return Err(Error::InvalidParameter {
+                    name: "pieces",
+                    value: s0,
+                    requirement: "finite, with a unit direction on each segment",
+                });
+            }
+            s = s1;
+        }
+        if pieces.is_empty() {
+            return Err(Error::InvalidParameter { name: "pieces", value: 0.0, requirement: "at least one" });
+        }
+        Ok(Stroke { points: points.to_vec(), radius, pieces, length: s })
+    }
+
     /// The straight stroke from waypoint `index` of `points` to the next (radius 0).
     pub(super) fn straight(points: &[Vector3<f64>], index: usize) -> Result<Stroke, Error> {
         let (dir, length) = segment(points, index)?;
