@@ -246,11 +246,9 @@ fn a_smooth_plan_keeps_its_rate_limits_on_its_samples() {
         let dt = 1e-5;
         let t = law.sample_times(dt).unwrap();
         let st = law.states(&mech, Model::Distributed, &path, &t).unwrap();
-        let (n, last) = (t.len(), t.len() - 1);
-        for i in 0..n {
-            for j in 0..3 {
-                assert!(st.tau[3 * i + j].abs() <= f.tau_max[j], "tau at {}", t[i]);
-            }
+        let last = t.len() - 1;
+        for (tau, ti) in st.tau.chunks_exact(3).zip(&t) {
+            assert!((0..3).all(|j| tau[j].abs() <= f.tau_max[j]), "tau at {ti}");
         }
         let (values, limit) = match smooth {
             (Some(r), _) => (&st.tau, r),

@@ -1,8 +1,8 @@
 """The compiled core of asymbot (Rust): ``Mechanism`` with scalar and batched calls, the
 ``ComputedTorque`` and ``Mpc`` controllers, ``Path`` (task-space paths and their grid for the
-planner), ``TimeLaw`` (the time law of a plan, which samples it), the exceptions, the constants of the core, and the SIMD level of the batched calls
-(``simd_level()``, ``simd_levels()``). It stands on its own: nothing here imports the
-``asymbot`` package."""
+planner), ``TimeLaw`` (the time law of a plan, which samples it), the exceptions, the
+constants of the core, and the SIMD level of the batched calls (``simd_level()``,
+``simd_levels()``). It stands on its own: nothing here imports the ``asymbot`` package."""
 
 from ._core import (
     DEFAULT_MARGINS,

@@ -6,9 +6,9 @@
 //! any plan under the extra limits, so [`Smooth::optimum`] bounds the smooth plan's distance
 //! from the optimum (docs/planning.md, "Smooth plans").
 //!
-//! The arithmetic is written term by term in the order of Python's former numpy
-//! implementation (the same plans to the last bit): h² as h·h, h³ and the relief factors by
-//! `powf` (the C library's `pow`, as numpy's).
+//! The arithmetic is written term by term in a fixed order, with no fused multiply-add: h² as
+//! h·h, h³ and the relief factors by `powf` (the C library's `pow`), so that the plans are the
+//! same on every CPU.
 
 // every check is written so that NaN fails it: !(v > 0.0), not v <= 0.0
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -232,8 +232,8 @@ pub struct Smooth {
     pub attempts: usize,
 }
 
-/// max(a, b) as Python's: `a` unless b > a.
-fn py_max(a: f64, b: f64) -> f64 {
+/// max(a, b), the first of equals: `a` unless b > a.
+fn first_max(a: f64, b: f64) -> f64 {
     if b > a {
         b
     } else {
@@ -249,7 +249,7 @@ fn ratios(values: &[f64], limit: [f64; 3]) -> impl Iterator<Item = f64> + '_ {
 /// The factor on ṡ that brings a use of `r` (> 1) of a limit back to 1 for a quantity that
 /// scales as ṡ^`power`.
 fn relief(r: f64, power: f64) -> f64 {
-    // numpy computes x ** -1.0 as 1/x
+    // exactly 1/r for a rate (pow(r, −1) may round otherwise)
     if power == 1.0 {
         1.0 / r
     } else {
@@ -275,7 +275,7 @@ impl Planner {
         let mut w = 0.0;
         if let Some(rate) = rate {
             let tau_max = self.limits.tau_max();
-            w = py_max(w, (0..3).map(|j| 2.0 * tau_max[j] / rate[j]).fold(f64::NEG_INFINITY, f64::max));
+            w = first_max(w, (0..3).map(|j| 2.0 * tau_max[j] / rate[j]).fold(f64::NEG_INFINITY, f64::max));
         }
         if let Some(jerk) = jerk {
             let law = TimeLaw::of(grid, &self.profile(), 0.0, optimum);
@@ -286,7 +286,7 @@ impl Planner {
                     qdd[j] = qdd[j].max(v[j].abs());
                 }
             }
-            w = py_max(w, (0..3).map(|j| 2.0 * qdd[j] / jerk[j]).fold(f64::NEG_INFINITY, f64::max));
+            w = first_max(w, (0..3).map(|j| 2.0 * qdd[j] / jerk[j]).fold(f64::NEG_INFINITY, f64::max));
         }
         w *= 1.05;
         let mut cap = vec![f64::INFINITY; grid.len()];
