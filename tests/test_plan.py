@@ -75,6 +75,18 @@ def test_friction_slows_the_cycle_down(x1_plan: plan.Plan) -> None:
     assert x1_plan.duration < times["viscous"]
 
 
+def test_a_plan_and_its_path_pickle_and_sample_alike(x1_plan: plan.Plan) -> None:
+    """The core's twin of the path (Path.core(), made by sampling) is made again after
+    unpickling; the samples are the same to the bit."""
+    import pickle
+
+    before = x1_plan.sample(1e-3)
+    again = pickle.loads(pickle.dumps(x1_plan))
+    for a, b in zip(before, again.sample(1e-3)):
+        np.testing.assert_array_equal(a, b)
+    assert again.path.core() is not x1_plan.path.core()
+
+
 def test_sampling_gives_the_states_at_1_khz_and_the_final_instant(x1_plan: plan.Plan) -> None:
     st = x1_plan.sample(1e-3)
     n = st.t.size

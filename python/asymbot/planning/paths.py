@@ -408,6 +408,10 @@ class Path:
                 [(st.points, st.radius, [(q.s0, q.s1, q.control) for q in st._pieces]) for st in self.strokes])
         return self._core
 
+    def __getstate__(self) -> dict:
+        # the core's twin does not pickle; core() makes it again
+        return {**self.__dict__, "_core": None}
+
     def translated(self, offset: Sequence[float]) -> Path:
         """The same path moved by ``offset`` (m)."""
         o = np.asarray(offset, dtype=float).reshape(3)

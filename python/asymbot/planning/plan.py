@@ -27,7 +27,7 @@ limits allow. docs/planning.md has the method, the discretisation error and the 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
@@ -107,8 +107,8 @@ class Plan:
     ``duration`` is the time of the whole path (s); for a smooth plan it includes the window
     ``window`` per stroke, and the bang-bang plan it smooths ran under caps on ṡ (in
     ``sd_max``); ``optimum`` is the bang-bang time without them, a lower bound on any plan
-    under the extra limits (``gap`` = duration/optimum − 1). ``law`` is the time law s(t)
-    (``asymbot_rs.TimeLaw``), which samples the plan in the core.
+    under the extra limits (``gap`` = duration/optimum − 1). :attr:`law` is the time law
+    s(t), which samples the plan in the core.
     """
 
     mech: _Core
@@ -127,7 +127,6 @@ class Plan:
     usage: np.ndarray
     duration: float
     optimum: float
-    law: _TimeLaw = field(repr=False)
     window: float = 0.0
     tau_rate_max: np.ndarray | None = None
     jerk_max: np.ndarray | None = None
@@ -146,6 +145,12 @@ class Plan:
     def active_names(self) -> list[str]:
         """The active constraint of each interval by name ("" at a stroke's last point)."""
         return [ACTIVE[c] if c < len(ACTIVE) else "" for c in self.active]
+
+    @property
+    def law(self) -> _TimeLaw:
+        """The time law s(t) (``asymbot_rs.TimeLaw``) of the grid arrays and the window."""
+        pieces = np.bincount(self.stroke).tolist()
+        return _TimeLaw(self.s, pieces, self.t, self.sd, self.sdd, self.window, self.duration)
 
     @property
     def stroke_durations(self) -> np.ndarray:
@@ -173,10 +178,9 @@ def _plan(mech, path: Path, g: Grid, limits, model: Model, out, rate=None, jerk=
     optimum])."""
     duration, t, sd, sdd, sd_max, active, usage, *smooth = out
     window, optimum = smooth if smooth else (0.0, duration)
-    law = _TimeLaw(g.s, list(g.pieces), t, sd, sdd, window, duration)
     tau, qd, qdd = (np.asarray(v, float) for v in limits)
     return Plan(mech, path, model, tau, qd, qdd, g.s, g.stroke, t, sd, sdd, sd_max, active, usage, float(duration),
-                float(optimum), law, float(window), rate, jerk)
+                float(optimum), float(window), rate, jerk)
 
 
 def time_optimal(
