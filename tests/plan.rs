@@ -240,6 +240,8 @@ fn a_smooth_plan_keeps_its_rate_limits_on_its_samples() {
         let plan = p.plan_smooth(&path, &grid.task_path()).unwrap();
         let law = &plan.law;
         assert_eq!(plan.optimum, optimum);
+        // the optimum, then the bang-bang plans under caps (the first without any)
+        assert!(plan.attempts >= 2, "{}", plan.attempts);
         assert!(law.window() > 0.0 && law.duration() > optimum && law.duration() < 1.5 * optimum);
         assert_eq!(law.duration(), p.profile().duration + 2.0 * law.window());
         assert!((law.duration() - python).abs() <= 1e-12 * python, "{}", law.duration());
@@ -276,6 +278,7 @@ fn plan_smooth_without_rate_limits_is_the_bang_bang_plan() {
     let plan = p.plan_smooth(&path, &grid.task_path()).unwrap();
     let prof = p.profile();
     assert_eq!((plan.law.window(), plan.law.duration(), plan.optimum), (0.0, prof.duration, prof.duration));
+    assert_eq!(plan.attempts, 1);
     let durations: Vec<f64> = plan.law.stroke_durations().collect();
     assert_eq!(durations.len(), 2);
     for i in [1, 250, 700] {
