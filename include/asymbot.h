@@ -213,6 +213,16 @@ int asymbot_margins_batch(const AsymbotMechanism *m,
                           uint8_t *codes);
 
 /**
+ * `asymbot_constraint_residuals` of n samples: (q, x) (3n each) → φ (3n).
+ */
+int asymbot_constraint_residuals_batch(const AsymbotMechanism *m,
+                                       size_t n,
+                                       const double *q,
+                                       const double *x,
+                                       double *phi,
+                                       uint8_t *codes);
+
+/**
  * `asymbot_task_jacobian` of n samples: q (3n) → J (9n).
  */
 int asymbot_task_jacobian_batch(const AsymbotMechanism *m,
@@ -369,6 +379,15 @@ int asymbot_jacobians(const AsymbotMechanism *m, const double *q, double *Jx, do
  * J_q33/(a1 a2) and the parallelogram's sin θ_H.
  */
 int asymbot_margins(const AsymbotMechanism *m, const double *q, double *margins);
+
+/**
+ * Eq. 1: the constraint residuals φ(q, x) at any (q, x) (3 values: m, m², m²), zero on the
+ * mechanism.
+ */
+int asymbot_constraint_residuals(const AsymbotMechanism *m,
+                                 const double *q,
+                                 const double *x,
+                                 double *phi);
 
 /**
  * The task Jacobian J = Jx⁻¹ Jq = ∂x/∂q at q (ẋ = J q̇).

@@ -158,6 +158,13 @@ public:
     }
     int margins(const Vec3 &q, std::array<double, 4> &margins) const noexcept { return asymbot_margins(get(), q.data(), margins.data()); }
 
+    Vec3 constraint_residuals(const Vec3 &q, const Vec3 &x) const {
+        return out1<Vec3>([&](Vec3 &phi) { return constraint_residuals(q, x, phi); });
+    }
+    int constraint_residuals(const Vec3 &q, const Vec3 &x, Vec3 &phi) const noexcept {
+        return asymbot_constraint_residuals(get(), q.data(), x.data(), phi.data());
+    }
+
     Mat3 task_jacobian(const Vec3 &q) const { return out1<Mat3>([&](Mat3 &J) { return task_jacobian(q, J); }); }
     int task_jacobian(const Vec3 &q, Mat3 &J) const noexcept { return asymbot_task_jacobian(get(), q.data(), J.data()); }
 
@@ -253,6 +260,9 @@ public:
     }
     int margins_batch(std::size_t n, const double *q, double *margins, std::uint8_t *codes = nullptr) const noexcept {
         return asymbot_margins_batch(get(), n, q, margins, codes);
+    }
+    int constraint_residuals_batch(std::size_t n, const double *q, const double *x, double *phi, std::uint8_t *codes = nullptr) const noexcept {
+        return asymbot_constraint_residuals_batch(get(), n, q, x, phi, codes);
     }
     int task_jacobian_batch(std::size_t n, const double *q, double *J, std::uint8_t *codes = nullptr) const noexcept {
         return asymbot_task_jacobian_batch(get(), n, q, J, codes);

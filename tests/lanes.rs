@@ -106,6 +106,12 @@ fn calls(m: &Mechanism) -> Vec<(&'static str, usize, Scalar<'_>, Batched<'_>)> {
             Box::new(|[q, _, _], o, e| m.branches_batch(q, o, e)),
         ),
         (
+            "constraint_residuals",
+            3,
+            Box::new(|a| m.constraint_residuals(&a[0], &a[1]).map(|v| v.as_slice().to_vec())),
+            Box::new(|[q, x, _], o, e| m.constraint_residuals_batch([q, x], o, e)),
+        ),
+        (
             "task_jacobian",
             9,
             Box::new(|a| m.task_jacobian(&a[0]).map(|j| j.transpose().as_slice().to_vec())),

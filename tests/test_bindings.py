@@ -65,6 +65,22 @@ def test_rust_matches_numpy_on_random_params(seed: int) -> None:
         assert max_rel(m.bias_forces(q, qd, model=model), ref.bias_forces(p, q, qd, model=model)) < 1e-12
 
 
+def test_constraint_residuals_at_any_q_and_x_match_numpy() -> None:
+    """Eq. 1's residuals at any finite (q, x), q outside the workspace too, and zero (to
+    round-off) on the mechanism."""
+    rng = np.random.default_rng(5)
+    m = asymbot.Mechanism()
+    q, x = rng.uniform(-3, 3, (200, 3)), rng.uniform(-1, 1, (200, 3))
+    assert max_rel(m.constraint_residuals(q, x), ref.constraint_residuals(m.params, q, x)) < 1e-12
+    np.testing.assert_array_equal(m.constraint_residuals(q[7], x[7]), m.constraint_residuals(q, x)[7])
+    q, _, _ = random_states(rng, 100)
+    on = np.array([_ok(m.params, s) for s in q])
+    assert on.sum() > 20
+    assert np.max(np.abs(m.constraint_residuals(q[on], m.forward_kinematics(q[on])))) < 1e-15
+    with pytest.raises(asymbot_rs.AsymbotError, match="x"):
+        m.constraint_residuals(q[0], [0.0, np.nan, 0.0])
+
+
 def _ok(p, q) -> bool:
     try:
         asymbot.Mechanism(p, singular_tol=1e-4).inverse_dynamics(q, [0, 0, 0], [0, 0, 0])

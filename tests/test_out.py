@@ -33,6 +33,7 @@ CALLS: dict[str, tuple[str, tuple[np.ndarray, ...], dict[str, Any]]] = {
     "jacobians": ("jacobians", (Q,), {}),
     "margins": ("margins", (Q,), {}),
     "margins_at": ("margins", (Q, X), {}),
+    "constraint_residuals": ("constraint_residuals", (Q, X), {}),
     "task_jacobian": ("task_jacobian", (Q,), {}),
     "joint_rates": ("joint_rates", (Q, XD), {}),
     "joint_accelerations": ("joint_accelerations", (Q, QD, XDD), {}),

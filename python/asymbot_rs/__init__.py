@@ -21,6 +21,7 @@ from ._core import (
     WorkspaceError,
     __version__,
     complete_params,
+    rk4_step,
     simd_level,
     simd_levels,
 )
@@ -42,6 +43,7 @@ __all__ = [
     "WorkspaceError",
     "__version__",
     "complete_params",
+    "rk4_step",
     "simd_level",
     "simd_levels",
 ]

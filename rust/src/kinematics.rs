@@ -22,15 +22,18 @@ pub const COINCIDENT_TOL: f64 = 1e-9;
 
 /// Eq. 1: the three constraint residuals φ(q, x) [m, m², m²]; zero on the mechanism.
 pub fn constraint_residuals(p: &Params, q: &Vector3<f64>, x: &Vector3<f64>) -> Vector3<f64> {
-    let (s2, c2) = SinCos::sin_cos(q[1]);
-    let (s3, c3) = SinCos::sin_cos(q[2]);
-    let (a1, a22, dl) = (p.a1(), p.a2_sq(), p.dl());
-    let sq = |v: f64| v * v;
-    Vector3::new(
-        x[0] - q[0],
-        sq(x[0]) + sq(x[1] + dl + a1 * c2) + sq(x[2] - a1 * s2) - a22,
-        sq(x[0]) + sq(x[1] - dl - a1 * c3) + sq(x[2] - a1 * s3) - a22,
-    )
+    Vector3::from(residuals(p, q[0], x, SinCos::sin_cos(q[1]), SinCos::sin_cos(q[2])))
+}
+
+/// Eq. 1's residuals φ(q, x) from q1 and (sin, cos) of q2 and q3, lane-wise: the arithmetic
+/// of [`constraint_residuals`] and of the batched kernel.
+#[inline(always)]
+pub(crate) fn residuals<S: Lane>(p: &Params, q1: S, x: &Vector3<S>, (s2, c2): (S, S), (s3, c3): (S, S)) -> [S; 3] {
+    let (a1, a22, dl) = (S::splat(p.a1()), S::splat(p.a2_sq()), S::splat(p.dl()));
+    let (e2, e3) = (x[1] + dl + a1 * c2, x[2] - a1 * s2);
+    let (f2, f3) = (x[1] - dl - a1 * c3, x[2] - a1 * s3);
+    let x1 = x[0] * x[0];
+    [x[0] - q1, x1 + e2 * e2 + e3 * e3 - a22, x1 + f2 * f2 + f3 * f3 - a22]
 }
 
 /// Forward kinematics x(q) in closed form, in the working mode (docs/conventions.md): the
@@ -128,12 +131,15 @@ impl Fk<f64> {
     }
 }
 
-/// How much a computation needs of a configuration: the position level (forward kinematics,
+/// How much a computation needs of a configuration: nothing (the residuals of eq. 1); the
+/// position level (forward kinematics,
 /// Jacobians, margins) works up to the singularities; velocities and dynamics need Jx⁻¹ and
 /// the parallelogram; the task-space to joint-space maps also need Jq⁻¹. Each level
 /// includes the checks of the ones before it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Level {
+    /// none: any finite inputs (eq. 1's residuals at any (q, x))
+    Inputs,
     /// eq. 1 solvable, circles not coincident
     Position,
     /// also |x2| < a5, |det Jx|/a2² ≥ tol and sin θ_H ≥ tol
@@ -196,6 +202,9 @@ fn check_values(
     [x2, det_jx, s]: [f64; 3],
     jq: [f64; 2],
 ) -> Result<(), Error> {
+    if level == Level::Inputs {
+        return Ok(());
+    }
     fk.check(p)?;
     if level >= Level::Full {
         check_configuration(p, tol, x2, det_jx, s)?;
@@ -460,6 +469,9 @@ impl<S: Lane> Configuration<S> {
     /// into one mask tested once).
     #[inline(always)]
     pub(crate) fn lanes_pass(&self, p: &Params, fk: &Fk<S>, level: Level, tol: f64) -> bool {
+        if level == Level::Inputs {
+            return true;
+        }
         let mut refused = lanes::any(fk.refusals(p));
         if level >= Level::Full {
             refused = refused | lanes::any(configuration_refusals(p, tol, self.x[1], self.det_jx, self.s));

@@ -9,7 +9,7 @@ with M and h from ``Mechanism.mass_matrix`` / ``bias_forces`` of the controller'
 K_p = ω², K_d = 2ω per joint (critically damped error dynamics, ω = 2π·20 rad/s by default).
 
 Plant: ``Mechanism.forward_dynamics`` of the plant's model (the distributed one by default),
-integrated by a fixed-step RK4 (:func:`rk4_step`). Two ways of applying τ:
+integrated by the core's fixed-step RK4 (:data:`rk4_step`). Two ways of applying τ:
 
 * ``hold="zoh"`` (the realistic one): τ is computed at the control instants t_k = k/rate and
   held constant over each period (zero-order hold); the plant is integrated over the period by
@@ -31,7 +31,7 @@ implementation can replace either.
 
 Reported per run (:meth:`TrackingRun.summary`): max and RMS of e per joint over the control
 instants (m for q1, rad for q2, q3), the largest end-effector deviation |x − x_d| (m), and the
-largest |residual| of eq. 1 at the integrated (q, x = FK(q)) (:func:`constraint_residuals`;
+largest |residual| of eq. 1 at the integrated (q, x = FK(q)) (``Mechanism.constraint_residuals``;
 FK solves eq. 1 in closed form, so this only checks that the integrated q stays assemblable:
 the drift of q itself is the tracking error).
 """
@@ -77,7 +77,6 @@ HOLDS = ("zoh", "continuous")
 Mpc = asymbot_rs.Mpc
 
 Reference = Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]
-Accel = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
 
 
 @dataclass(frozen=True)
@@ -111,34 +110,9 @@ def computed_torque(mech, model: Model, q, qd, q_ref, qd_ref, qdd_ref, gains: Ga
     return ctrl.step(q, qd, q_ref, qd_ref, qdd_ref)
 
 
-def rk4_step(accel: Accel, t: float, q: np.ndarray, qd: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """One classical Runge–Kutta step of q̈ = accel(t, q, q̇) from t to t + dt."""
-    h = 0.5 * dt
-    a1 = accel(t, q, qd)
-    v2 = qd + h * a1
-    a2 = accel(t + h, q + h * qd, v2)
-    v3 = qd + h * a2
-    a3 = accel(t + h, q + h * v2, v3)
-    v4 = qd + dt * a3
-    a4 = accel(t + dt, q + dt * v3, v4)
-    s = dt / 6.0
-    return q + s * (qd + 2.0 * (v2 + v3) + v4), qd + s * (a1 + 2.0 * (a2 + a3) + a4)
-
-
-def constraint_residuals(p: Params, q: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """Residuals of eq. 1 at (q, x), both (N, 3): [x1 − q1 (m), |E − C|² − a2² (m²),
-    |F − D|² − a2² (m²)], zero on the mechanism (the tracking run's drift check)."""
-    c2, s2, c3, s3 = np.cos(q[:, 1]), np.sin(q[:, 1]), np.cos(q[:, 2]), np.sin(q[:, 2])
-    x1, x2, x3 = x.T
-    a1, a2, L, l = p.a1, p.a2, p.L, p.l
-    return np.stack(
-        [
-            x1 - q[:, 0],
-            x1**2 + (x2 - l + L + a1 * c2) ** 2 + (x3 - a1 * s2) ** 2 - a2**2,
-            x1**2 + (x2 + l - L - a1 * c3) ** 2 + (x3 - a1 * s3) ** 2 - a2**2,
-        ],
-        axis=1,
-    )
+#: One classical Runge–Kutta step of q̈ = accel(t, q, q̇) from t to t + dt: the core's RK4
+#: (``asymbot_rs.rk4_step``), the plant's integrator everywhere.
+rk4_step = asymbot_rs.rk4_step
 
 
 # --------------------------------------------------------------------------------------------
@@ -251,7 +225,6 @@ def track(
         from ..robot.mechanism import Mechanism
 
         mech = Mechanism(params)
-    p: Params = mech.params
     gains = Gains.critically_damped() if gains is None else gains
 
     ref_fn: Reference | None
@@ -323,7 +296,7 @@ def track(
 
     x = np.asarray(mech.forward_kinematics(qs))
     x_ref = np.asarray(mech.forward_kinematics(q_ref))
-    resid = constraint_residuals(p, qs, x)
+    resid = np.asarray(mech.constraint_residuals(qs, x))
     arrays = (t, qs, qds, taus, q_ref, qd_ref, x, x_ref, resid)
     for a in arrays:
         a.setflags(write=False)

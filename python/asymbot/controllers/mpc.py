@@ -117,20 +117,19 @@ class Study:
 
 
 class _Rk4Plant:
-    """The project's plant: RK4 of ``model``'s forward dynamics, one step a control period."""
+    """The project's plant: the core's RK4 of ``model``'s forward dynamics
+    (``Mechanism.simulate``), one step a control period."""
 
     def __init__(self, mech, model: Model, dt: float) -> None:
-        from .computed_torque import rk4_step
-
-        self.mech, self.model, self.dt, self._step = mech, model, dt, rk4_step
+        self.mech, self.model, self.dt = mech, model, dt
 
     def reset(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         self.q, self.qd = np.array(q, dtype=float), np.zeros(3)
         return self.q, self.qd
 
     def step(self, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        fd, model = self.mech.forward_dynamics, self.model
-        self.q, self.qd = self._step(lambda _t, q, qd: fd(q, qd, tau, model), 0.0, self.q, self.qd, self.dt)
+        q, qd, _ = self.mech.simulate(self.q, self.qd, np.asarray(tau, dtype=float)[None, :], self.dt, self.model)
+        self.q, self.qd = q[-1], qd[-1]
         return self.q, self.qd
 
 

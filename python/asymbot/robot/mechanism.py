@@ -31,9 +31,10 @@ class Mechanism(asymbot_rs.Mechanism):
     where |J_q22| or |J_q33|/(a1 a2) does; ``margins(q)`` gives those measures.
 
     Methods (see ``asymbot_rs.Mechanism``): ``forward_kinematics``, ``inverse_kinematics``
-    (``branch=`` per limb), ``branches``, ``jacobians``, ``margins``, ``task_jacobian``,
-    ``joint_rates``, ``joint_accelerations``, ``inverse_dynamics``, ``mass_matrix``,
-    ``bias_forces``, ``dynamics_terms``, ``gravity_forces``, ``forward_dynamics``,
+    (``branch=`` per limb), ``branches``, ``jacobians``, ``margins``, ``constraint_residuals``
+    (eq. 1 at any (q, x)), ``task_jacobian``, ``joint_rates``, ``joint_accelerations``,
+    ``inverse_dynamics``, ``mass_matrix``, ``bias_forces``, ``dynamics_terms``,
+    ``gravity_forces``, ``forward_dynamics``,
     ``simulate``, and the exact derivatives ``inverse_dynamics_derivatives``,
     ``forward_dynamics_derivatives`` and ``kinematics_derivatives``. A Mechanism pickles (to
     itself, with its ``Params``), copies, and compares equal to one built from equal values.

@@ -83,6 +83,19 @@ pub unsafe extern "C" fn asymbot_margins_batch(
     unsafe { table::margins_batch(call!(), m, n, [q], [margins], codes) }
 }
 
+/// `asymbot_constraint_residuals` of n samples: (q, x) (3n each) → φ (3n).
+#[no_mangle]
+pub unsafe extern "C" fn asymbot_constraint_residuals_batch(
+    m: *const AsymbotMechanism,
+    n: usize,
+    q: *const f64,
+    x: *const f64,
+    phi: *mut f64,
+    codes: *mut u8,
+) -> c_int {
+    unsafe { table::constraint_residuals_batch(call!(), m, n, [q, x], [phi], codes) }
+}
+
 /// `asymbot_task_jacobian` of n samples: q (3n) → J (9n).
 #[no_mangle]
 pub unsafe extern "C" fn asymbot_task_jacobian_batch(

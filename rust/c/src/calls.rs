@@ -56,6 +56,18 @@ pub unsafe extern "C" fn asymbot_margins(m: *const AsymbotMechanism, q: *const f
     unsafe { table::margins(call!(), m, [q], [margins]) }
 }
 
+/// Eq. 1: the constraint residuals φ(q, x) at any (q, x) (3 values: m, m², m²), zero on the
+/// mechanism.
+#[no_mangle]
+pub unsafe extern "C" fn asymbot_constraint_residuals(
+    m: *const AsymbotMechanism,
+    q: *const f64,
+    x: *const f64,
+    phi: *mut f64,
+) -> c_int {
+    unsafe { table::constraint_residuals(call!(), m, [q, x], [phi]) }
+}
+
 /// The task Jacobian J = Jx⁻¹ Jq = ∂x/∂q at q (ẋ = J q̇).
 #[no_mangle]
 pub unsafe extern "C" fn asymbot_task_jacobian(m: *const AsymbotMechanism, q: *const f64, J: *mut f64) -> c_int {

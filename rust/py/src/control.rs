@@ -1,4 +1,5 @@
-//! `asymbot_rs.ComputedTorque`: the computed-torque controller and its closed loop.
+//! `asymbot_rs.ComputedTorque`: the computed-torque controller and its closed loop; and
+//! `asymbot_rs.rk4_step`, the core's RK4 step of any q̈ given from Python.
 
 use numpy::ndarray::IxDyn;
 use numpy::{PyArray, PyArrayMethods};
@@ -6,9 +7,10 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
-use super::convert::{check_dt, core_err, output, parse_model, rows_alike, run, vec3, ArrayIn, Real, Rows};
+use super::convert::{check_dt, core_err, output, parse_model, rows_alike, run, vec3, vector, ArrayIn, Real, Rows};
 use super::mechanism::PyMechanism;
-use asymbot::control::{self, ComputedTorque, PlantState};
+use asymbot::control::{self, ComputedTorque, PlantState, RK4_NODES};
+use asymbot::nalgebra::Vector3;
 use asymbot::Model;
 
 /// Gains: one value for every joint, or a (3,) array.
@@ -110,9 +112,7 @@ impl PyComputedTorque {
                 &vec3("qdd_des", &qdd_des)?,
             )
             .map_err(core_err(py))?;
-        let out = output(py, None, &[3]);
-        out.readwrite().as_slice_mut()?.copy_from_slice(tau.as_slice());
-        Ok(out)
+        vector(py, &tau)
     }
 
     /// track(plant, q_des, qd_des, qdd_des, dt, plant_model="distributed", q0=None, qd0=None)
@@ -168,4 +168,28 @@ impl PyComputedTorque {
         let [a, b, c] = outs;
         PyTuple::new(py, [a, b, c, res])
     }
+}
+
+/// rk4_step(accel, t, q, qd, dt) -> (q, qd): one classical Runge–Kutta step of
+/// qdd = accel(t, q, qd) from t to t + dt (s), the core's integrator (the one of
+/// `Mechanism.simulate`, `ComputedTorque.track` and `Mpc`) on a qdd given from Python: accel
+/// is called at the four stages with the stage's time and (3,) arrays, and returns a (3,)
+/// array. Raises what accel raises; dt must be finite and > 0.
+#[pyfunction]
+pub(crate) fn rk4_step<'py>(
+    py: Python<'py>,
+    accel: &Bound<'py, PyAny>,
+    t: Real,
+    q: ArrayIn<'py>,
+    qd: ArrayIn<'py>,
+    dt: Real,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let (t, dt) = (t.0, dt.0);
+    check_dt(py, dt)?;
+    let stage = |i: usize, q: &Vector3<f64>, qd: &Vector3<f64>| -> PyResult<(Vector3<f64>, Vector3<f64>)> {
+        let a = accel.call1((t + RK4_NODES[i] * dt, vector(py, q)?, vector(py, qd)?))?;
+        Ok((vec3("accel(t, q, qd)", &a.extract()?)?, Vector3::zeros()))
+    };
+    let [q, qd, _] = control::rk4_integrate(&vec3("q", &q)?, &vec3("qd", &qd)?, dt, stage)?;
+    PyTuple::new(py, [vector(py, &q)?, vector(py, &qd)?])
 }

@@ -308,7 +308,7 @@ pub(crate) fn vec3(name: &str, a: &ArrayIn<'_>) -> PyResult<asymbot::nalgebra::V
 }
 
 /// A float64 array of any shape.
-type F64Array<'py> = Bound<'py, PyArray<f64, IxDyn>>;
+pub(crate) type F64Array<'py> = Bound<'py, PyArray<f64, IxDyn>>;
 
 /// The shape of an output: `batch`×`tail` (`tail` for a single sample).
 fn dims(batch: Option<usize>, tail: &[usize]) -> Vec<usize> {
@@ -318,6 +318,13 @@ fn dims(batch: Option<usize>, tail: &[usize]) -> Vec<usize> {
 /// A new float64 array of shape `batch`×`tail` (or `tail` for a single sample).
 pub(crate) fn output<'py>(py: Python<'py>, batch: Option<usize>, tail: &[usize]) -> F64Array<'py> {
     PyArray::zeros(py, IxDyn(&dims(batch, tail)), false)
+}
+
+/// A new (3,) array of the vector.
+pub(crate) fn vector<'py>(py: Python<'py>, v: &asymbot::nalgebra::Vector3<f64>) -> PyResult<F64Array<'py>> {
+    let out = output(py, None, &[3]);
+    out.readwrite().as_slice_mut()?.copy_from_slice(v.as_slice());
+    Ok(out)
 }
 
 /// Runs `f` over the samples of `batch` (None: one (3,) sample, whose error names its input

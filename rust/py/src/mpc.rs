@@ -6,7 +6,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 use super::control::gains;
-use super::convert::{core_err, output, parse_model, rows, to_pyerr, vec3, ArrayIn, Real, Rows};
+use super::convert::{core_err, output, parse_model, rows, to_pyerr, vec3, vector, ArrayIn, Real, Rows};
 use super::mechanism::PyMechanism;
 use asymbot::control::{self, Mpc, MpcSettings, Reference};
 use asymbot::error::{BatchError, Error};
@@ -287,9 +287,7 @@ impl PyMpc {
         let r = RefRows::new(self.horizon(), &q_ref, &qd_ref, tau_ref.as_ref())?;
         let inner = &mut self.inner;
         let tau = py.detach(|| inner.step(&q, &qd, &r.reference())).map_err(mpc_err(py))?;
-        let out = output(py, None, &[3]);
-        out.readwrite().as_slice_mut()?.copy_from_slice(tau.as_slice());
-        Ok(out)
+        vector(py, &tau)
     }
 
     /// cost(q, qd, tau_seq, q_ref, qd_ref, tau_ref=None) -> float: J of the sequence tau_seq

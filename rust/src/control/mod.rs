@@ -6,7 +6,8 @@
 //!   [`track`], its closed loop on a simulated plant;
 //! - [`rk4_step`], [`simulate`] and [`rk4_step_derivatives`] (`rk4`): the classical RK4 step
 //!   of q̈ = FD(q, q̇, τ) under a torque held over the step, the open-loop plant, and the exact
-//!   derivatives of one step through its four stages;
+//!   derivatives of one step through its four stages, all on [`rk4_integrate`], the step of
+//!   any q̈ = a(q, q̇) given stage by stage;
 //! - [`Mpc`] (`mpc`, with `std`): model predictive control with the torque limits in the
 //!   problem, on the RK4 step and its exact derivatives (docs/mpc.md).
 
@@ -25,7 +26,7 @@ pub use mpc::{
     Mpc, MpcSettings, Reference, Solution, DEFAULT_QD_WEIGHT, DEFAULT_Q_WEIGHT, DEFAULT_STEP_ITERATIONS,
     DEFAULT_TAU_WEIGHT,
 };
-pub use rk4::{rk4_step, rk4_step_derivatives, simulate, PlantState, StepDerivatives};
+pub use rk4::{rk4_integrate, rk4_step, rk4_step_derivatives, simulate, PlantState, StepDerivatives, RK4_NODES};
 
 /// A time step must be finite and > 0.
 pub fn check_dt(dt: f64) -> Result<(), Error> {

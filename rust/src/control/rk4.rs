@@ -16,21 +16,27 @@ use crate::mechanism::{DynamicsDerivatives, Mechanism};
 /// three 3 × 3 blocks (∂/∂q, ∂/∂q̇, ∂/∂τ).
 type Blocks = [Matrix3<f64>; 3];
 
+/// The nodes of the classical RK4: stage i is evaluated at t + NODES[i]·dt.
+pub const RK4_NODES: [f64; 4] = [0.0, 0.5, 0.5, 1.0];
+
 /// The stage factors of the classical RK4: stage i + 1 starts at x + C[i]·k_i.
 const fn stage_factors(dt: f64) -> [f64; 3] {
-    [0.5 * dt, 0.5 * dt, dt]
+    [RK4_NODES[1] * dt, RK4_NODES[2] * dt, RK4_NODES[3] * dt]
 }
 
 /// One classical RK4 step of length `dt` from (q, q̇) of q̈ = a(q, q̇), and of a quantity y
-/// integrated alongside, ẏ = v(q, q̇): `f(i, q_i, q̇_i)` gives (a, v) at stage i (0..4) and
-/// may record the stage's point. Returns (q, q̇) at the step's end and the increment of y.
-/// `V` is a 3-vector, or several side by side (a 3 × L matrix, one column a sample: the same
-/// operations column by column).
+/// integrated alongside, ẏ = v(q, q̇): `f(i, q_i, q̇_i)` gives (a, v) at stage i (0..4, at
+/// the time [`RK4_NODES`]`[i]`·dt into the step) and may record the stage's point. Returns
+/// (q, q̇) at the step's end and the increment of y, or the first error of `f`. `V` is a
+/// 3-vector, or several side by side (a 3 × L matrix, one column a sample: the same
+/// operations column by column). Checks nothing of `dt` (see [`check_dt`]): the one
+/// integrator under [`rk4_step`], [`rk4_step_derivatives`], the MPC's prediction and the
+/// Python bindings' `rk4_step` of any q̈.
 #[inline]
-pub(crate) fn integrate<V, F>(q: &V, qd: &V, dt: f64, mut f: F) -> Result<[V; 3], Error>
+pub fn rk4_integrate<V, E, F>(q: &V, qd: &V, dt: f64, mut f: F) -> Result<[V; 3], E>
 where
     V: Copy + Add<Output = V> + Mul<f64, Output = V>,
-    F: FnMut(usize, &V, &V) -> Result<(V, V), Error>,
+    F: FnMut(usize, &V, &V) -> Result<(V, V), E>,
 {
     let (q, qd) = (*q, *qd);
     let c = stage_factors(dt);
@@ -47,6 +53,16 @@ where
         qd + (a1 + a2 * 2.0 + a3 * 2.0 + a4) * w,
         (v1 + v2 * 2.0 + v3 * 2.0 + v4) * w,
     ])
+}
+
+/// [`rk4_integrate`] with the crate's errors (so that its callers' `?` need no annotation).
+#[inline]
+pub(crate) fn integrate<V, F>(q: &V, qd: &V, dt: f64, f: F) -> Result<[V; 3], Error>
+where
+    V: Copy + Add<Output = V> + Mul<f64, Output = V>,
+    F: FnMut(usize, &V, &V) -> Result<(V, V), Error>,
+{
+    rk4_integrate(q, qd, dt, f)
 }
 
 /// The derivatives of one RK4 step, A = ∂(q, q̇)_{k+1}/∂(q, q̇)_k (6 × 6) and

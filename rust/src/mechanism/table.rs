@@ -29,8 +29,8 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::kernels::{
-    BiasForces, Branches, DynamicsTerms, ForwardDynamics, ForwardDynamicsDerivatives, FromRow, GravityForces,
-    InverseDynamics, InverseDynamicsDerivatives, Jacobians, JointAccelerations, JointRates,
+    BiasForces, Branches, ConstraintResiduals, DynamicsTerms, ForwardDynamics, ForwardDynamicsDerivatives, FromRow,
+    GravityForces, InverseDynamics, InverseDynamicsDerivatives, Jacobians, JointAccelerations, JointRates,
     KinematicsDerivativesKernel, Margins, MassMatrix, Motion, Position, RegressorKernel, Signature, TaskJacobian,
 };
 use super::{DynamicsDerivatives, KinematicsDerivatives, Mechanism, PositionVelocityAcceleration, Regressor};
@@ -89,6 +89,18 @@ macro_rules! for_each_call {
                 /// Batched [`Mechanism::margins`]: q (3N) → margins (4N: det Jx/a2², J_q22/(a1·a2),
                 /// J_q33/(a1·a2), sin θ_H per sample).
                 fn margins_batch -> (margins: [4]);
+                c
+            }
+            {
+                /// Eq. 1: the constraint residuals φ(q, x) [m, m², m²] at any (q, x), zero on the
+                /// mechanism ([`crate::kinematics::constraint_residuals`]).
+                fn constraint_residuals(q, x) -> Vector3<f64> = ConstraintResiduals;
+                /// Batched [`Mechanism::constraint_residuals`]: (q, x) → φ (3N).
+                fn constraint_residuals_batch -> (phi: [3]);
+                python {
+                    /// constraint_residuals(q, x) -> phi, (3,) or (N, 3): the residuals of eq. 1 at any (q, x),
+                    /// [x1 − q1 (m), |E − C|² − a2² (m²), |F − D|² − a2² (m²)], zero on the mechanism.
+                }
                 c
             }
             {

@@ -1,11 +1,11 @@
 //! The kernels of the kinematics: the position, the motion, the Jacobians of eq. 2, the
-//! singularity margins and the branches.
+//! singularity margins, the branches and the residuals of eq. 1.
 
 use nalgebra::Vector3;
 
 use super::{cat, v3, Kernel};
 use crate::dynamics::Coefficients;
-use crate::kinematics::{Configuration, Level};
+use crate::kinematics::{self, Configuration, Level};
 use crate::lanes::Lane;
 
 /// Forward kinematics x(q).
@@ -66,5 +66,16 @@ impl Kernel<1, 3> for Branches {
     #[inline(always)]
     fn eval<S: Lane>(&self, _: &Coefficients, c: &Configuration<S>, _: &[Vector3<S>; 1]) -> [S; 3] {
         [c.jq[1].sign(), c.jq[2].sign(), c.det_jx.sign()]
+    }
+}
+
+/// Eq. 1's residuals φ(q, x) at any finite (q, x) (the configuration's sin and cos of q2, q3).
+pub(crate) struct ConstraintResiduals;
+impl Kernel<2, 3> for ConstraintResiduals {
+    const LEVEL: Level = Level::Inputs;
+    const QUANTITY: &'static str = "phi";
+    #[inline(always)]
+    fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 2]) -> [S; 3] {
+        kinematics::residuals(k.params(), a[0][0], &a[1], c.sc2, c.sc3)
     }
 }

@@ -25,7 +25,7 @@ pub(crate) use forward_dynamics::ForwardDynamics;
 pub(crate) use inverse_dynamics::{
     BiasForces, DynamicsTerms, GravityForces, InverseDynamics, MassMatrix, RegressorKernel,
 };
-pub(crate) use kinematics::{Branches, Jacobians, Margins, Motion, Position};
+pub(crate) use kinematics::{Branches, ConstraintResiduals, Jacobians, Margins, Motion, Position};
 pub(crate) use task_space::{JointAccelerations, JointRates, TaskJacobian};
 
 /// What the call table says of a kernel: `NI` inputs of three values per sample (the first
