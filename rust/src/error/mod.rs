@@ -308,30 +308,27 @@ pub enum ErrorCode {
 }
 
 impl ErrorCode {
-    /// Every code, in order.
-    pub const ALL: [ErrorCode; 18] = [
-        ErrorCode::Ok,
-        ErrorCode::NonFiniteInput,
-        ErrorCode::NonFiniteResult,
-        ErrorCode::OutOfReach,
-        ErrorCode::ParallelogramOutOfReach,
-        ErrorCode::OtherAssemblyMode,
-        ErrorCode::SingularJx,
-        ErrorCode::SingularParallelogram,
-        ErrorCode::CoincidentCircles,
-        ErrorCode::MassMatrixNotPositiveDefinite,
-        ErrorCode::InvalidParameter,
-        ErrorCode::SingularJq,
-        ErrorCode::NullPointer,
-        ErrorCode::UnknownModel,
-        ErrorCode::UnknownParameter,
-        ErrorCode::FileError,
-        ErrorCode::InvalidBuffer,
-        ErrorCode::InternalError,
-    ];
+    /// The last code: the codes are 0..=LAST, numbered in the enum's order (a code added after
+    /// it moves LAST, which a test holds to the enum's source).
+    const LAST: ErrorCode = ErrorCode::InternalError;
 
-    /// A short snake_case name ("out_of_reach", …) (`const`: the C API's NUL-terminated
-    /// names are built from it at compile time).
+    /// Every code, in order: each number from 0 to the last code, `InternalError`, as its code (the
+    /// compiler refuses a number that is none, `const` evaluation checking each value).
+    pub const ALL: [ErrorCode; ErrorCode::LAST as usize + 1] = {
+        let mut all = [ErrorCode::Ok; ErrorCode::LAST as usize + 1];
+        let mut i = 0;
+        while i < all.len() {
+            // SAFETY: `ErrorCode` is `repr(u8)`, and `i` ≤ LAST; a number that is no variant's
+            // would be an invalid value, which const evaluation rejects at compile time
+            all[i] = unsafe { core::mem::transmute::<u8, ErrorCode>(i as u8) };
+            i += 1;
+        }
+        all
+    };
+
+    /// A short snake_case name ("out_of_reach", …), the variant's name in snake case: the
+    /// one table of the names, which the compiler makes complete (`const`: the C API's
+    /// NUL-terminated names are built from it at compile time).
     pub const fn name(self) -> &'static str {
         match self {
             ErrorCode::Ok => "ok",

@@ -86,3 +86,30 @@ fn codes_are_stable() {
         assert_eq!(*c as usize, i);
     }
 }
+
+/// `ErrorCode::ALL` ends at the enum's last variant, and each name is its variant's in
+/// snake case.
+#[test]
+fn every_code_is_in_all_with_its_name() {
+    let source = include_str!("mod.rs");
+    let body = &source[source.find("pub enum ErrorCode {").unwrap()..];
+    let body = &body[..body.find("\n}").unwrap()];
+    let variants: std::vec::Vec<&str> = body
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.starts_with("//") && l.contains(" = "))
+        .map(|l| l.split(" = ").next().unwrap())
+        .collect();
+    assert_eq!(variants.len(), ErrorCode::ALL.len(), "{variants:?}");
+    for (v, c) in variants.iter().zip(ErrorCode::ALL) {
+        assert_eq!(std::format!("{c:?}"), *v);
+        let snake: std::string::String = v
+            .char_indices()
+            .flat_map(|(i, ch)| {
+                let sep = (i > 0 && ch.is_ascii_uppercase()).then_some('_');
+                sep.into_iter().chain(core::iter::once(ch.to_ascii_lowercase()))
+            })
+            .collect();
+        assert_eq!(c.name(), snake);
+    }
+}
