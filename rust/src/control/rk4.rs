@@ -16,7 +16,7 @@ use crate::mechanism::{DynamicsDerivatives, Mechanism};
 /// three 3 × 3 blocks (∂/∂q, ∂/∂q̇, ∂/∂τ).
 type Blocks = [Matrix3<f64>; 3];
 
-/// The nodes of the classical RK4: stage i is evaluated at t + NODES[i]·dt.
+/// The nodes of the classical RK4: stage i is evaluated at t + `RK4_NODES[i]`·dt.
 pub const RK4_NODES: [f64; 4] = [0.0, 0.5, 0.5, 1.0];
 
 /// The stage factors of the classical RK4: stage i + 1 starts at x + C[i]·k_i.
@@ -26,7 +26,7 @@ const fn stage_factors(dt: f64) -> [f64; 3] {
 
 /// One classical RK4 step of length `dt` from (q, q̇) of q̈ = a(q, q̇), and of a quantity y
 /// integrated alongside, ẏ = v(q, q̇): `f(i, q_i, q̇_i)` gives (a, v) at stage i (0..4, at
-/// the time [`RK4_NODES`]`[i]`·dt into the step) and may record the stage's point. Returns
+/// the time `RK4_NODES[i]`·dt into the step) and may record the stage's point. Returns
 /// (q, q̇) at the step's end and the increment of y, or the first error of `f`. `V` is a
 /// 3-vector, or several side by side (a 3 × L matrix, one column a sample: the same
 /// operations column by column). Checks nothing of `dt` (see [`check_dt`]): the one
