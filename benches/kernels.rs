@@ -13,7 +13,7 @@ use std::time::Duration;
 
 use asymbot::batch::{map_rows, PARALLEL_THRESHOLD};
 use asymbot::paper::SIMULATION_2;
-use asymbot::simd::Level;
+use asymbot::simd::SimdLevel;
 use asymbot::trig::sin_cos;
 use asymbot::{Assembly, Mechanism, Model, OnError, Params};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
@@ -133,16 +133,16 @@ unsafe fn floor_avx512(q: &[f64], qd: &[f64], qdd: &[f64], out: &mut [f64]) {
 }
 
 /// The floor vectorised at `level` (N a multiple of 8).
-fn floor_at(level: Level, q: &[f64], qd: &[f64], qdd: &[f64], out: &mut [f64]) {
+fn floor_at(level: SimdLevel, q: &[f64], qd: &[f64], qdd: &[f64], out: &mut [f64]) {
     assert!(level.available());
     match level {
-        Level::Scalar => floor_lanes::<1>(q, qd, qdd, out),
-        // SAFETY: the CPU has AVX2 and FMA (Level::available's run-time detection, asserted)
+        SimdLevel::Scalar => floor_lanes::<1>(q, qd, qdd, out),
+        // SAFETY: the CPU has AVX2 and FMA (SimdLevel::available's run-time detection, asserted)
         #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-        Level::Avx2 => unsafe { floor_avx2(q, qd, qdd, out) },
-        // SAFETY: the CPU has AVX-512F/DQ/VL, AVX2 and FMA (Level::available, asserted)
+        SimdLevel::Avx2 => unsafe { floor_avx2(q, qd, qdd, out) },
+        // SAFETY: the CPU has AVX-512F/DQ/VL, AVX2 and FMA (SimdLevel::available, asserted)
         #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-        Level::Avx512 => unsafe { floor_avx512(q, qd, qdd, out) },
+        SimdLevel::Avx512 => unsafe { floor_avx512(q, qd, qdd, out) },
         // Sse2, and elsewhere than on x86 the levels that never are available
         _ => floor_lanes::<4>(q, qd, qdd, out),
     }
@@ -154,7 +154,7 @@ fn levels(c: &mut Criterion) {
     let one_thread = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
     let mut g = c.benchmark_group("simd");
     g.sample_size(10).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(2));
-    for level in Level::ALL.into_iter().filter(|l| l.available()) {
+    for level in SimdLevel::ALL.into_iter().filter(|l| l.available()) {
         let m = Mechanism::new(Params::paper()).with_simd_level(level).unwrap();
         for n in [1_000usize, 1_000_000] {
             let (q, qd, qdd) = sim2(n);

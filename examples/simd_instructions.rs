@@ -16,7 +16,7 @@
 use std::hint::black_box;
 
 use asymbot::paper::SIMULATION_2;
-use asymbot::simd::Level;
+use asymbot::simd::SimdLevel;
 use asymbot::trig::sin_cos;
 use asymbot::{Assembly, Mechanism, Model, OnError, Params};
 
@@ -65,7 +65,7 @@ fn floor([q, qd, qdd]: [&[f64]; 3], out: &mut [f64]) {
 
 fn main() {
     let mut args = std::env::args().skip(1);
-    let level: Level = args.next().expect("a level").parse().expect("scalar, sse2, avx2 or avx512");
+    let level: SimdLevel = args.next().expect("a level").parse().expect("scalar, sse2, avx2 or avx512");
     let what = args.next().unwrap_or_else(|| "lumped".into());
     let m = Mechanism::new(Params::paper()).with_simd_level(level).expect("a level this CPU has");
     let [q, qd, qdd] = SIMULATION_2.rows((0..N).map(|i| i as f64 / N as f64));

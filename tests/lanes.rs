@@ -3,7 +3,7 @@
 //! results, the scalar call's error for the first bad sample, and in the masked mode NaN
 //! rows with the error code of each bad sample and the others untouched.
 
-use asymbot::simd::Level;
+use asymbot::simd::SimdLevel;
 use asymbot::{Assembly, BatchError, Branch, Elbow, Error, Mechanism, Model, OnError, Params, RawParams};
 use nalgebra::Vector3;
 use proptest::prelude::*;
@@ -224,7 +224,7 @@ proptest! {
         let col = |k: usize| -> Vec<f64> { states.iter().flat_map(|s| [s[3 * k], s[3 * k + 1], s[3 * k + 2]]).collect() };
         let (q, qd, qdd) = (col(0), col(1), col(2));
         let n = states.len();
-        for level in Level::ALL.into_iter().filter(|l| l.available()) {
+        for level in SimdLevel::ALL.into_iter().filter(|l| l.available()) {
             let m = base.with_simd_level(level).unwrap();
             for (name, w, scalar, batched) in calls(&m) {
                 let mut out = vec![0.0; w * n];
@@ -288,11 +288,11 @@ fn parallel_masked_batch() {
 fn parallel_batch_at_every_level() {
     let n = 10_003;
     let [q, qd, qdd] = asymbot::paper::SIMULATION_2.rows((0..n).map(|i| i as f64 / n as f64));
-    let scalar = Mechanism::new(Params::paper()).with_simd_level(Level::Scalar).unwrap();
+    let scalar = Mechanism::new(Params::paper()).with_simd_level(SimdLevel::Scalar).unwrap();
     for model in Model::ALL {
         let mut expected = vec![0.0; 3 * n];
         scalar.inverse_dynamics_batch(model, [&q, &qd, &qdd], &mut expected, OnError::Raise).unwrap();
-        for level in Level::ALL.into_iter().filter(|l| l.available()) {
+        for level in SimdLevel::ALL.into_iter().filter(|l| l.available()) {
             let m = scalar.with_simd_level(level).unwrap();
             assert_eq!(m.simd_level(), level);
             let mut tau = vec![0.0; 3 * n];
@@ -305,15 +305,15 @@ fn parallel_batch_at_every_level() {
 /// The level names parse back, and a level the CPU lacks is refused by name.
 #[test]
 fn levels() {
-    for level in Level::ALL {
-        assert_eq!(level.name().parse::<Level>(), Ok(level));
+    for level in SimdLevel::ALL {
+        assert_eq!(level.name().parse::<SimdLevel>(), Ok(level));
         let m = Mechanism::new(Params::paper()).with_simd_level(level);
         match m {
             Ok(m) => assert!(level.available() && m.simd_level() == level),
             Err(e) => assert!(!level.available() && e.to_string() == format!("this CPU lacks the SIMD level {level}")),
         }
     }
-    assert!("avx3".parse::<Level>().is_err());
+    assert!("avx3".parse::<SimdLevel>().is_err());
     assert!(asymbot::simd::best().available() && asymbot::simd::level().available());
 }
 
@@ -356,7 +356,7 @@ proptest! {
         let branch: Vec<Branch> = if per_sample { branches.clone() } else { vec![Branch::default()] };
         let assembly = if any_mode { Assembly::Any } else { Assembly::Working };
         let n = samples.len();
-        for level in Level::ALL.into_iter().filter(|l| l.available()) {
+        for level in SimdLevel::ALL.into_iter().filter(|l| l.available()) {
             let m = base.with_simd_level(level).unwrap();
             let mut q = vec![0.0; 3 * n];
             let raised = m.inverse_kinematics_on_batch(&x, &branch, &mut q, assembly, OnError::Raise);

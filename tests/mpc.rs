@@ -5,7 +5,7 @@
 
 use asymbot::control::{rk4_step, rk4_step_derivatives, Mpc, MpcSettings, PlantState, Reference};
 use asymbot::plan::{Limits, MarginLimits, Planner};
-use asymbot::simd::Level;
+use asymbot::simd::SimdLevel;
 use asymbot::{Error, Mechanism, Model, Params, RawParams};
 use nalgebra::{Matrix6, SMatrix, Vector3};
 use std::f64::consts::FRAC_PI_4;
@@ -364,8 +364,8 @@ fn the_same_bits_at_every_simd_level() {
         let sol = c.solve(&q, &qd, &reference, 100, 1e-10).unwrap();
         (sol, c.solution()[0].to_vec())
     };
-    let scalar = solve(mech.with_simd_level(Level::Scalar).unwrap());
-    for level in Level::ALL.into_iter().filter(|l| l.available()) {
+    let scalar = solve(mech.with_simd_level(SimdLevel::Scalar).unwrap());
+    for level in SimdLevel::ALL.into_iter().filter(|l| l.available()) {
         assert_eq!(solve(mech.with_simd_level(level).unwrap()), scalar, "{level:?}");
     }
 }

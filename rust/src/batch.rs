@@ -28,7 +28,7 @@ use crate::lanes::{Lanes, F4};
 use crate::mechanism::{Kernel, Mechanism};
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 use crate::simd::{Avx2, Avx512};
-use crate::simd::{Baseline, Isa, Job, Level};
+use crate::simd::{Baseline, Isa, Job, SimdLevel};
 
 /// Below this many samples a batch runs on the calling thread only.
 pub const PARALLEL_THRESHOLD: usize = 4096;
@@ -226,7 +226,7 @@ impl<const K: usize> Group<K> for NoGroups {
 
 /// The groups of `R` in lanes `S` of `L` samples, at the instruction set `I`.
 struct InLanes<'a, R, S, I, const L: usize, const W: usize>(&'a R, PhantomData<fn() -> (S, I)>);
-impl<R: Rows<W>, S: Lanes<L>, I: Isa, const L: usize, const W: usize, const K: usize> Group<K>
+impl<R: Batched<W>, S: Lanes<L>, I: Isa, const L: usize, const W: usize, const K: usize> Group<K>
     for InLanes<'_, R, S, I, L, W>
 {
     #[inline(always)]
@@ -254,7 +254,7 @@ impl<A: Group<K>, B: Group<K>, const K: usize> Group<K> for (A, B) {
 /// A batched call as the driver sees it: the `L` samples from sample `i` on at once in lanes
 /// `S`, written into rows r..r + L of the chunk's `K` outputs, or `false` (nothing written)
 /// where the lanes cannot vouch for them; one sample through the scalar path.
-trait Rows<const W: usize>: Sync {
+trait Batched<const W: usize>: Sync {
     /// Samples i..i + L in lanes into rows r.., or `false`.
     fn group<S: Lanes<L>, I: Isa, const L: usize, const K: usize>(
         &self,
@@ -275,7 +275,7 @@ struct KernelRows<'a, Kn, const NI: usize> {
     inputs: [&'a [f64]; NI],
 }
 
-impl<Kn: Kernel<NI, W>, const NI: usize, const W: usize> Rows<W> for KernelRows<'_, Kn, NI> {
+impl<Kn: Kernel<NI, W>, const NI: usize, const W: usize> Batched<W> for KernelRows<'_, Kn, NI> {
     const PAIRED: bool = Kn::PAIRED;
     #[inline(always)]
     fn group<S: Lanes<L>, I: Isa, const L: usize, const K: usize>(
@@ -308,7 +308,7 @@ impl InverseKinematicsRows<'_> {
     }
 }
 
-impl Rows<3> for InverseKinematicsRows<'_> {
+impl Batched<3> for InverseKinematicsRows<'_> {
     const PAIRED: bool = true;
     #[inline(always)]
     fn group<S: Lanes<L>, I: Isa, const L: usize, const K: usize>(
@@ -340,8 +340,8 @@ impl Mechanism {
     /// Runs `rows` over a batch into the `K` outputs of `widths` values a row, at the SIMD
     /// level of [`Mechanism::simd_level`]: [`F4`] or [`F8`] lanes compiled for its
     /// instruction set, the scalar path for any group the lanes cannot vouch for (and for
-    /// every sample at [`Level::Scalar`]).
-    fn dispatch<R: Rows<W>, const NI: usize, const W: usize, const K: usize>(
+    /// every sample at [`SimdLevel::Scalar`]).
+    fn dispatch<R: Batched<W>, const NI: usize, const W: usize, const K: usize>(
         &self,
         rows: &R,
         inputs: [&[f64]; NI],
@@ -370,15 +370,15 @@ impl Mechanism {
         }
         // `R::PAIRED` is a constant: only the arm taken is compiled for a kernel
         match self.simd_level() {
-            Level::Scalar => at!(@drive 1, Baseline, NoGroups),
+            SimdLevel::Scalar => at!(@drive 1, Baseline, NoGroups),
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-            Level::Avx2 if R::PAIRED => at!(F4Avx, 4, Avx2, paired 8),
+            SimdLevel::Avx2 if R::PAIRED => at!(F4Avx, 4, Avx2, paired 8),
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-            Level::Avx2 => at!(F4Avx, 4, Avx2),
+            SimdLevel::Avx2 => at!(F4Avx, 4, Avx2),
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-            Level::Avx512 if R::PAIRED => at!(F8Avx512, 8, Avx512, paired 16),
+            SimdLevel::Avx512 if R::PAIRED => at!(F8Avx512, 8, Avx512, paired 16),
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-            Level::Avx512 => at!(F8Avx512, 8, Avx512),
+            SimdLevel::Avx512 => at!(F8Avx512, 8, Avx512),
             // Sse2, and elsewhere than on x86 the levels that never are available
             _ => at!(F4, 4, Baseline),
         }
@@ -450,7 +450,7 @@ impl Mechanism {
     /// `kernel` on the `L` samples of `block` (3L values per input) at once, written into rows
     /// `r..r + L` of `outs`; `false` (and nothing written) if any of them needs the scalar
     /// path: a non-finite input or result, or a configuration that fails the checks of
-    /// [`Kernel::LEVEL`].
+    /// [`Kernel::CHECK`].
     #[inline(always)]
     fn lanes<S, I, Kn, const NI: usize, const W: usize, const K: usize, const L: usize>(
         &self,
@@ -474,7 +474,7 @@ impl Mechanism {
             return false;
         }
         let (c, fk) = Configuration::<S>::compute(self.params(), &args[0]);
-        if !c.lanes_pass(self.params(), &fk, Kn::LEVEL, self.singular_tol()) {
+        if !c.lanes_pass(self.params(), &fk, Kn::CHECK, self.singular_tol()) {
             return false;
         }
         let out = kernel.eval_at::<S, I>(self.coefficients(), &c, &args);

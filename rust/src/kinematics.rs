@@ -131,13 +131,12 @@ impl Fk<f64> {
     }
 }
 
-/// How much a computation needs of a configuration: nothing (the residuals of eq. 1); the
-/// position level (forward kinematics,
-/// Jacobians, margins) works up to the singularities; velocities and dynamics need Jx⁻¹ and
-/// the parallelogram; the task-space to joint-space maps also need Jq⁻¹. Each level
-/// includes the checks of the ones before it.
+/// The checks a computation needs of a configuration: none (the residuals of eq. 1); at the
+/// position (forward kinematics, Jacobians, margins), up to the singularities; velocities
+/// and dynamics need Jx⁻¹ and the parallelogram; the task-space to joint-space maps also
+/// need Jq⁻¹. Each includes the checks of the ones before it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Level {
+pub enum Check {
     /// none: any finite inputs (eq. 1's residuals at any (q, x))
     Inputs,
     /// eq. 1 solvable, circles not coincident
@@ -147,6 +146,10 @@ pub enum Level {
     /// also |J_q22|/(a1 a2) ≥ tol and |J_q33|/(a1 a2) ≥ tol (no arm stretched or folded)
     Task,
 }
+
+/// The former name of [`Check`].
+#[deprecated(note = "renamed `Check` (the SIMD level is `simd::SimdLevel`)")]
+pub type Level = Check;
 
 /// The refusals of [`check_configuration`], in its order, lane-wise: the parallelogram does
 /// not reach x2 (|x2| ≥ a5), |det Jx|/a2² is below `tol` (or exactly zero, |det Jx| > 0
@@ -182,7 +185,7 @@ pub(crate) fn check_configuration(p: &Params, tol: f64, x2: f64, det_jx: f64, s:
     Ok(())
 }
 
-/// The refusals of the arms' checks at [`Level::Task`], lane-wise: |J_q22|/(a1 a2) and
+/// The refusals of the arms' checks at [`Check::Task`], lane-wise: |J_q22|/(a1 a2) and
 /// |J_q33|/(a1 a2) below `tol` (or exactly zero), the left and the right limb.
 #[inline(always)]
 fn arm_refusals<S: Lane>(p: &Params, tol: f64, jq: [S; 2]) -> [S::Mask; 2] {
@@ -191,25 +194,25 @@ fn arm_refusals<S: Lane>(p: &Params, tol: f64, jq: [S; 2]) -> [S::Mask; 2] {
 }
 
 /// The checks of `level` on the values they read: the forward kinematics' (`fk`), from
-/// [`Level::Full`] on those on x2, det Jx and s, and at [`Level::Task`] those on the
+/// [`Check::Full`] on those on x2, det Jx and s, and at [`Check::Task`] those on the
 /// diagonal `jq` of Jq.
 #[inline(always)]
 fn check_values(
     p: &Params,
-    level: Level,
+    level: Check,
     tol: f64,
     fk: Fk,
     [x2, det_jx, s]: [f64; 3],
     jq: [f64; 2],
 ) -> Result<(), Error> {
-    if level == Level::Inputs {
+    if level == Check::Inputs {
         return Ok(());
     }
     fk.check(p)?;
-    if level >= Level::Full {
+    if level >= Check::Full {
         check_configuration(p, tol, x2, det_jx, s)?;
     }
-    if level >= Level::Task {
+    if level >= Check::Task {
         let a1a2 = p.a1() * p.a2();
         for ((j, limb), refused) in jq.into_iter().zip([Limb::Left, Limb::Right]).zip(arm_refusals(p, tol, jq)) {
             if refused {
@@ -427,13 +430,13 @@ impl Configuration {
     /// flat (|x2| < a5 with sin θ_H = s/a5 ≥ `singular_tol`).
     pub fn new(p: &Params, q: &Vector3<f64>, singular_tol: f64) -> Result<Self, Error> {
         let (c, fk) = Self::compute(p, q);
-        c.check(p, &fk, Level::Full, singular_tol)?;
+        c.check(p, &fk, Check::Full, singular_tol)?;
         Ok(c)
     }
 
     /// The checks of `level` on this configuration and the [`Fk`] computed with it.
     #[inline(always)]
-    pub fn check(&self, p: &Params, fk: &Fk, level: Level, singular_tol: f64) -> Result<(), Error> {
+    pub fn check(&self, p: &Params, fk: &Fk, level: Check, singular_tol: f64) -> Result<(), Error> {
         check_values(p, level, singular_tol, *fk, [self.x[1], self.det_jx, self.s], [self.jq[1], self.jq[2]])
     }
 
@@ -468,15 +471,15 @@ impl<S: Lane> Configuration<S> {
     /// (the refusals of [`Configuration::check`], every one evaluated lane-wise and or-ed
     /// into one mask tested once).
     #[inline(always)]
-    pub(crate) fn lanes_pass(&self, p: &Params, fk: &Fk<S>, level: Level, tol: f64) -> bool {
-        if level == Level::Inputs {
+    pub(crate) fn lanes_pass(&self, p: &Params, fk: &Fk<S>, level: Check, tol: f64) -> bool {
+        if level == Check::Inputs {
             return true;
         }
         let mut refused = lanes::any(fk.refusals(p));
-        if level >= Level::Full {
+        if level >= Check::Full {
             refused = refused | lanes::any(configuration_refusals(p, tol, self.x[1], self.det_jx, self.s));
         }
-        if level >= Level::Task {
+        if level >= Check::Task {
             refused = refused | lanes::any(arm_refusals(p, tol, [self.jq[1], self.jq[2]]));
         }
         !S::any_lane(refused)

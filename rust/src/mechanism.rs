@@ -36,7 +36,7 @@ pub struct Mechanism {
     coefficients: Coefficients,
     singular_tol: f64,
     /// the SIMD level of the batched calls, if not [`simd::level`]
-    simd: Option<simd::Level>,
+    simd: Option<simd::SimdLevel>,
     /// whether large batches may spread over rayon's threads (see [`Mechanism::with_parallel`])
     parallel: bool,
 }
@@ -89,7 +89,7 @@ impl Mechanism {
 
     /// The same mechanism with its batched calls at SIMD level `level` (see [`crate::simd`]),
     /// if the CPU has it: how the tests compare the levels within one process.
-    pub fn with_simd_level(self, level: simd::Level) -> Result<Self, simd::Unavailable> {
+    pub fn with_simd_level(self, level: simd::SimdLevel) -> Result<Self, simd::Unavailable> {
         if !level.available() {
             return Err(simd::Unavailable(level));
         }
@@ -111,7 +111,7 @@ impl Mechanism {
 
     /// The SIMD level of the batched calls: the one given to [`Mechanism::with_simd_level`],
     /// else [`simd::level`] (`ASYMBOT_SIMD` or [`simd::best`]).
-    pub fn simd_level(&self) -> simd::Level {
+    pub fn simd_level(&self) -> simd::SimdLevel {
         self.simd.unwrap_or_else(simd::level)
     }
 
@@ -142,7 +142,7 @@ impl Mechanism {
             finite(name, a)?;
         }
         let (c, fk) = Configuration::compute(self.params(), &args[0]);
-        c.check(self.params(), &fk, Kn::LEVEL, self.singular_tol)?;
+        c.check(self.params(), &fk, Kn::CHECK, self.singular_tol)?;
         let out = kernel.eval(&self.coefficients, &c, &args);
         if out.iter().all(|v| v.is_finite()) {
             Ok(out)

@@ -24,7 +24,7 @@ use core::str::FromStr;
 
 /// A SIMD level of the batched calls (see the [module documentation](self)).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum Level {
+pub enum SimdLevel {
     /// one sample at a time, the scalar path
     Scalar,
     /// four lanes at the compile target's baseline (SSE2 on x86-64)
@@ -35,18 +35,22 @@ pub enum Level {
     Avx512,
 }
 
-impl Level {
+/// The former name of [`SimdLevel`].
+#[deprecated(note = "renamed `SimdLevel` (the configuration checks are `kinematics::Check`)")]
+pub type Level = SimdLevel;
+
+impl SimdLevel {
     /// Every level, the narrowest first.
-    pub const ALL: [Level; 4] = [Level::Scalar, Level::Sse2, Level::Avx2, Level::Avx512];
+    pub const ALL: [SimdLevel; 4] = [SimdLevel::Scalar, SimdLevel::Sse2, SimdLevel::Avx2, SimdLevel::Avx512];
 
     /// The name `ASYMBOT_SIMD` and `asymbot_rs.simd_level()` use (`const`: the C API's
     /// NUL-terminated names are built from it at compile time).
     pub const fn name(self) -> &'static str {
         match self {
-            Level::Scalar => "scalar",
-            Level::Sse2 => "sse2",
-            Level::Avx2 => "avx2",
-            Level::Avx512 => "avx512",
+            SimdLevel::Scalar => "scalar",
+            SimdLevel::Sse2 => "sse2",
+            SimdLevel::Avx2 => "avx2",
+            SimdLevel::Avx512 => "avx512",
         }
     }
 
@@ -54,9 +58,9 @@ impl Level {
     /// kernels two registers at a time: see the [module documentation](self)).
     pub fn lanes(self) -> usize {
         match self {
-            Level::Scalar => 1,
-            Level::Sse2 | Level::Avx2 => 4,
-            Level::Avx512 => 8,
+            SimdLevel::Scalar => 1,
+            SimdLevel::Sse2 | SimdLevel::Avx2 => 4,
+            SimdLevel::Avx512 => 8,
         }
     }
 
@@ -64,14 +68,14 @@ impl Level {
     /// FMA, `avx512` AVX-512F, DQ and VL, detected at run time with the `std` feature).
     pub fn available(self) -> bool {
         match self {
-            Level::Scalar | Level::Sse2 => true,
-            Level::Avx2 => detect::avx2(),
-            Level::Avx512 => detect::avx512(),
+            SimdLevel::Scalar | SimdLevel::Sse2 => true,
+            SimdLevel::Avx2 => detect::avx2(),
+            SimdLevel::Avx512 => detect::avx512(),
         }
     }
 }
 
-impl fmt::Display for Level {
+impl fmt::Display for SimdLevel {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())
     }
@@ -87,16 +91,16 @@ impl fmt::Display for UnknownLevel {
     }
 }
 
-impl FromStr for Level {
+impl FromStr for SimdLevel {
     type Err = UnknownLevel;
     fn from_str(s: &str) -> Result<Self, UnknownLevel> {
-        Level::ALL.into_iter().find(|l| l.name() == s).ok_or(UnknownLevel)
+        SimdLevel::ALL.into_iter().find(|l| l.name() == s).ok_or(UnknownLevel)
     }
 }
 
 /// A level this CPU lacks, asked of [`crate::Mechanism::with_simd_level`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Unavailable(pub Level);
+pub struct Unavailable(pub SimdLevel);
 
 impl fmt::Display for Unavailable {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -116,21 +120,21 @@ impl std::error::Error for Unavailable {}
 /// `avx512` is the fastest level for every batched call, in inverse dynamics 0.7–0.93 × the
 /// time of `avx2` (docs/performance.md, "Batched kernels"). `ASYMBOT_SIMD` or
 /// [`crate::Mechanism::with_simd_level`] selects another.
-pub fn best() -> Level {
+pub fn best() -> SimdLevel {
     if detect::avx512_light() {
-        return Level::Avx512;
+        return SimdLevel::Avx512;
     }
-    [Level::Avx2, Level::Sse2].into_iter().find(|l| l.available()).unwrap_or(Level::Sse2)
+    [SimdLevel::Avx2, SimdLevel::Sse2].into_iter().find(|l| l.available()).unwrap_or(SimdLevel::Sse2)
 }
 
 /// The level the batched calls use unless a [`crate::Mechanism`] was given another:
 /// `ASYMBOT_SIMD` if set to a level the CPU has, else [`best`] (read once).
 #[cfg(feature = "std")]
-pub fn level() -> Level {
-    static LEVEL: std::sync::OnceLock<Level> = std::sync::OnceLock::new();
+pub fn level() -> SimdLevel {
+    static LEVEL: std::sync::OnceLock<SimdLevel> = std::sync::OnceLock::new();
     *LEVEL.get_or_init(|| match std::env::var("ASYMBOT_SIMD") {
         Err(_) => best(),
-        Ok(name) => match name.parse::<Level>() {
+        Ok(name) => match name.parse::<SimdLevel>() {
             Ok(l) if l.available() => l,
             Ok(l) => {
                 eprintln!("asymbot: ASYMBOT_SIMD={name}: this CPU lacks {l}; using {}", best());
@@ -146,8 +150,8 @@ pub fn level() -> Level {
 
 /// The level the batched calls use: without `std`, the compile target's baseline.
 #[cfg(not(feature = "std"))]
-pub fn level() -> Level {
-    Level::Sse2
+pub fn level() -> SimdLevel {
+    SimdLevel::Sse2
 }
 
 #[cfg(all(feature = "std", any(target_arch = "x86", target_arch = "x86_64")))]
@@ -219,7 +223,7 @@ pub(crate) use x86::{Avx2, Avx512};
 
 #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
 mod x86 {
-    use super::{Isa, Job, Level};
+    use super::{Isa, Job, SimdLevel};
 
     /// AVX2 and FMA (the `avx2` level).
     pub(crate) struct Avx2;
@@ -251,14 +255,14 @@ mod x86 {
     impl Isa for Avx2 {
         #[inline(always)]
         fn run<J: Job>(job: J) -> J::Output {
-            assert!(Level::Avx2.available(), "the avx2 level on a CPU without AVX2 and FMA");
-            // SAFETY: the CPU has AVX2 and FMA (run-time detection of Level::available, just
+            assert!(SimdLevel::Avx2.available(), "the avx2 level on a CPU without AVX2 and FMA");
+            // SAFETY: the CPU has AVX2 and FMA (run-time detection of SimdLevel::available, just
             // checked), all that `avx2` enables.
             unsafe { avx2(job) }
         }
         #[inline(always)]
         fn apart<T>(f: impl FnOnce() -> T) -> T {
-            assert!(Level::Avx2.available(), "the avx2 level on a CPU without AVX2 and FMA");
+            assert!(SimdLevel::Avx2.available(), "the avx2 level on a CPU without AVX2 and FMA");
             // SAFETY: as in `run`
             unsafe { avx2_apart(f) }
         }
@@ -267,14 +271,14 @@ mod x86 {
     impl Isa for Avx512 {
         #[inline(always)]
         fn run<J: Job>(job: J) -> J::Output {
-            assert!(Level::Avx512.available(), "the avx512 level on a CPU without AVX-512F/DQ/VL");
+            assert!(SimdLevel::Avx512.available(), "the avx512 level on a CPU without AVX-512F/DQ/VL");
             // SAFETY: the CPU has AVX-512F, DQ, VL, AVX2 and FMA (run-time detection of
-            // Level::available, just checked), all that `avx512` enables.
+            // SimdLevel::available, just checked), all that `avx512` enables.
             unsafe { avx512(job) }
         }
         #[inline(always)]
         fn apart<T>(f: impl FnOnce() -> T) -> T {
-            assert!(Level::Avx512.available(), "the avx512 level on a CPU without AVX-512F/DQ/VL");
+            assert!(SimdLevel::Avx512.available(), "the avx512 level on a CPU without AVX-512F/DQ/VL");
             // SAFETY: as in `run`
             unsafe { avx512_apart(f) }
         }

@@ -179,7 +179,7 @@ class AdeptCycle:
         return chain(there + back, self.dt)
 
 
-Motion = AdeptCycle | TaskTrajectory
+TaskMotion = AdeptCycle | TaskTrajectory
 
 
 @dataclass(frozen=True)
@@ -253,7 +253,7 @@ class Task:
 
     workspace: Box | Cylinder
     tau_max: tuple[float, float, float]
-    motions: Sequence[Motion] = ()
+    motions: Sequence[TaskMotion] = ()
     payload: float = 0.0
     qd_max: tuple[float, float, float] = (math.inf, math.inf, math.inf)
     margin: Tolerances | float | Mapping[str, float] = field(default_factory=Tolerances)
@@ -476,7 +476,7 @@ def _workspace_from(d: Mapping[str, Any]) -> Box | Cylinder:
     raise ValueError(f"[workspace] shape must be 'box' or 'cylinder', got {shape!r}")
 
 
-def _motion_from(i: int, d: Mapping[str, Any]) -> Motion:
+def _motion_from(i: int, d: Mapping[str, Any]) -> TaskMotion:
     d = dict(d)
     kind = d.pop("kind", None)
     where = f"[[motions]] {i} ({kind})"

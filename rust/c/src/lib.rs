@@ -43,7 +43,7 @@ mod table;
 
 use std::ffi::{c_char, c_int};
 
-use asymbot::simd::Level;
+use asymbot::simd::SimdLevel;
 use asymbot::{ErrorCode, Model};
 
 use boundary::CNames;
@@ -66,7 +66,7 @@ pub extern "C" fn asymbot_version() -> *const c_char {
 /// The status names of the error-code table, NUL-terminated, built at compile time.
 static STATUS_NAMES: CNames<{ ErrorCode::ALL.len() }> = c_names!(ErrorCode);
 /// The names of the SIMD levels, NUL-terminated.
-pub(crate) static LEVEL_NAMES: CNames<{ Level::ALL.len() }> = c_names!(Level);
+pub(crate) static LEVEL_NAMES: CNames<{ SimdLevel::ALL.len() }> = c_names!(SimdLevel);
 
 /// The name of a status: "ok", "out_of_reach", ... (as Python's `asymbot_rs.ERROR_CODES`),
 /// or "unknown" for a number that is no status.
@@ -100,7 +100,7 @@ mod tests {
         }
         assert_eq!(text(asymbot_status_name(-1)), "unknown");
         assert_eq!(text(asymbot_status_name(ErrorCode::ALL.len() as c_int)), "unknown");
-        for (i, level) in Level::ALL.into_iter().enumerate() {
+        for (i, level) in SimdLevel::ALL.into_iter().enumerate() {
             assert_eq!(text(LEVEL_NAMES.get(i).unwrap()), level.name());
         }
     }

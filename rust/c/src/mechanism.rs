@@ -67,7 +67,7 @@ pub unsafe extern "C" fn asymbot_mechanism_with_singular_tol(
 pub unsafe extern "C" fn asymbot_mechanism_simd_level(m: *const AsymbotMechanism) -> *const c_char {
     caught(None, || {
         let level = unsafe { get("m", m) }.ok()?.simd_level();
-        LEVEL_NAMES.get(simd::Level::ALL.iter().position(|l| *l == level)?)
+        LEVEL_NAMES.get(simd::SimdLevel::ALL.iter().position(|l| *l == level)?)
     })
     .unwrap_or(c"".as_ptr())
 }

@@ -2,7 +2,7 @@
 
 use pyo3::prelude::*;
 
-use asymbot::simd::{self, Level};
+use asymbot::simd::{self, SimdLevel};
 
 /// The SIMD level the batched calls use: "scalar", "sse2", "avx2" or "avx512" (by default
 /// the widest the CPU has, "avx2" on AVX-512 CPUs without VBMI2; ASYMBOT_SIMD forces one).
@@ -14,5 +14,5 @@ pub fn simd_level() -> &'static str {
 /// The SIMD levels this CPU has, the narrowest first (the values ASYMBOT_SIMD accepts here).
 #[pyfunction]
 pub fn simd_levels() -> Vec<&'static str> {
-    Level::ALL.into_iter().filter(|l| l.available()).map(Level::name).collect()
+    SimdLevel::ALL.into_iter().filter(|l| l.available()).map(SimdLevel::name).collect()
 }

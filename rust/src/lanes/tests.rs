@@ -3,7 +3,7 @@
 use core::marker::PhantomData;
 
 use super::*;
-use crate::simd::{Baseline, Isa, Job, Level};
+use crate::simd::{Baseline, Isa, Job, SimdLevel};
 
 /// [`check`] of the lanes `S`, as a job that an instruction set's chunk loop runs.
 struct Check<S, const L: usize>(PhantomData<S>);
@@ -55,11 +55,11 @@ fn transposing_loads_and_stores_equal_the_lane_by_lane_ones() {
     #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
     {
         use crate::simd::{Avx2, Avx512};
-        if Level::Avx2.available() {
+        if SimdLevel::Avx2.available() {
             Avx2::run(Check::<F4Avx, 4>(PhantomData));
             Avx2::run(Check::<Pair<F4Avx>, 8>(PhantomData));
         }
-        if Level::Avx512.available() {
+        if SimdLevel::Avx512.available() {
             Avx512::run(Check::<F8Avx512, 8>(PhantomData));
             Avx512::run(Check::<Pair<F8Avx512>, 16>(PhantomData));
         }

@@ -29,9 +29,10 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::kernels::{
-    BiasForces, Branches, ConstraintResiduals, DynamicsTerms, ForwardDynamics, ForwardDynamicsDerivatives, FromRow,
-    GravityForces, InverseDynamics, InverseDynamicsDerivatives, Jacobians, JointAccelerations, JointRates,
-    KinematicsDerivativesKernel, Margins, MassMatrix, Motion, Position, RegressorKernel, Signature, TaskJacobian,
+    BiasForces, Branches, ConstraintResiduals, DynamicsTerms, ForwardDynamics, ForwardDynamicsDerivatives,
+    ForwardKinematicsMotion, FromRow, GravityForces, InverseDynamics, InverseDynamicsDerivatives, Jacobians,
+    JointAccelerations, JointRates, KinematicsDerivativesKernel, Margins, MassMatrix, Position, RegressorKernel,
+    Signature, TaskJacobian,
 };
 use super::{DynamicsDerivatives, KinematicsDerivatives, Mechanism, PositionVelocityAcceleration, Regressor};
 use crate::batch::OnError;
@@ -55,7 +56,7 @@ macro_rules! for_each_call {
             }
             {
                 /// x, ẋ, ẍ from (q, q̇, q̈) (eq. 2 and its time derivative).
-                fn forward_kinematics_motion(q, qd, qdd) -> PositionVelocityAcceleration = Motion;
+                fn forward_kinematics_motion(q, qd, qdd) -> PositionVelocityAcceleration = ForwardKinematicsMotion;
                 /// Batched [`Mechanism::forward_kinematics_motion`]: (q, q̇, q̈) → (x, ẋ, ẍ).
                 fn forward_kinematics_motion_batch -> [x: [3], xd: [3], xdd: [3]];
                 c

@@ -61,7 +61,7 @@ mod tests {
         let k = Coefficients::new(Params::new(raw).unwrap());
         let q = Vector3::new(0.05, 0.9, 0.7);
         let (c, fk) = Configuration::compute(k.params(), &q);
-        c.check(k.params(), &fk, crate::kinematics::Level::Full, 1e-6).unwrap();
+        c.check(k.params(), &fk, crate::kinematics::Check::Full, 1e-6).unwrap();
         let (qp, qpp) = (Vector3::new(0.4, -1.3, 2.1), Vector3::new(-3.0, 5.0, 0.7));
         for model in Model::ALL {
             let t = path_terms(&k, model, &c, &qp, &qpp);

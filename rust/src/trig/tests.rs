@@ -3,7 +3,7 @@
 
 use super::sin_cos;
 use crate::lanes::{F4Avx, F8Avx512, Lanes, SinCos};
-use crate::simd::Level;
+use crate::simd::SimdLevel;
 
 /// Edge arguments (multiples of π/2 and their neighbours, ±0, subnormals, the reduction
 /// limit and beyond, NaN, ±∞) and pseudo-random ones (uniform in ±10 and ±1e5, and any
@@ -67,11 +67,11 @@ fn register_sin_cos_is_the_portable_one() {
     let mut qs = arguments();
     qs.truncate(qs.len() / 8 * 8);
     let expected = bits::<1>(&qs, sin_cos);
-    if Level::Avx2.available() {
+    if SimdLevel::Avx2.available() {
         // SAFETY: the CPU has AVX2 and FMA (just detected)
         assert_eq!(unsafe { avx2(&qs) }, expected);
     }
-    if Level::Avx512.available() {
+    if SimdLevel::Avx512.available() {
         // SAFETY: the CPU has AVX-512F, DQ and VL (just detected)
         assert_eq!(unsafe { avx512(&qs) }, expected);
     }

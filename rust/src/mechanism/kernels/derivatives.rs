@@ -7,14 +7,14 @@ use super::forward_dynamics::mass_matrix_error;
 use super::{cat, m9, Kernel};
 use crate::dynamics::{self, Coefficients, Model};
 use crate::error::Error;
-use crate::kinematics::{Configuration, Level};
+use crate::kinematics::{Check, Configuration};
 use crate::lanes::Lane;
 use crate::simd::Isa;
 
 /// (∂τ/∂q, ∂τ/∂q̇, ∂τ/∂q̈ = M) (the tangent model of [`dynamics::derivatives`]).
 pub(crate) struct InverseDynamicsDerivatives(pub Model);
 impl Kernel<3, 27> for InverseDynamicsDerivatives {
-    const LEVEL: Level = Level::Full;
+    const CHECK: Check = Check::Full;
     const QUANTITY: &'static str = "dtau_dq, dtau_dqd, dtau_dqdd";
     const PAIRED: bool = false;
     #[inline(always)]
@@ -39,7 +39,7 @@ impl Kernel<3, 27> for InverseDynamicsDerivatives {
 /// (∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂τ = M⁻¹) from the inverse dynamics' derivatives.
 pub(crate) struct ForwardDynamicsDerivatives(pub Model);
 impl Kernel<3, 27> for ForwardDynamicsDerivatives {
-    const LEVEL: Level = Level::Full;
+    const CHECK: Check = Check::Full;
     const QUANTITY: &'static str = "dqdd_dq, dqdd_dqd, dqdd_dtau";
     const PAIRED: bool = false;
     #[inline(always)]
@@ -64,7 +64,7 @@ impl Kernel<3, 27> for ForwardDynamicsDerivatives {
 /// [`dynamics::derivatives`]).
 pub(crate) struct KinematicsDerivativesKernel;
 impl Kernel<3, 54> for KinematicsDerivativesKernel {
-    const LEVEL: Level = Level::Full;
+    const CHECK: Check = Check::Full;
     const QUANTITY: &'static str = "kinematics derivatives";
     const PAIRED: bool = false;
     #[inline(always)]

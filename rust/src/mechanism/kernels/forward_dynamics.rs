@@ -5,13 +5,13 @@ use nalgebra::Vector3;
 use super::{v3, Kernel};
 use crate::dynamics::{self, Coefficients, Model};
 use crate::error::Error;
-use crate::kinematics::{Configuration, Level};
+use crate::kinematics::{Check, Configuration};
 use crate::lanes::Lane;
 
 /// q̈ = M⁻¹(τ − h).
 pub(crate) struct ForwardDynamics(pub Model);
 impl Kernel<3, 3> for ForwardDynamics {
-    const LEVEL: Level = Level::Full;
+    const CHECK: Check = Check::Full;
     const QUANTITY: &'static str = "qdd";
     #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 3] {

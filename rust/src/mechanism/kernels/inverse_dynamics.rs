@@ -5,13 +5,13 @@ use nalgebra::Vector3;
 
 use super::{cat, m9, v3, Kernel};
 use crate::dynamics::{self, regressor, Coefficients, Model};
-use crate::kinematics::{Configuration, Level};
+use crate::kinematics::{Check, Configuration};
 use crate::lanes::Lane;
 
 /// τ(q, q̇, q̈) (eq. 6, appendix f1–f3 corrected).
 pub(crate) struct InverseDynamics(pub Model);
 impl Kernel<3, 3> for InverseDynamics {
-    const LEVEL: Level = Level::Full;
+    const CHECK: Check = Check::Full;
     const QUANTITY: &'static str = "tau";
     #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 3] {
@@ -22,7 +22,7 @@ impl Kernel<3, 3> for InverseDynamics {
 /// M(q).
 pub(crate) struct MassMatrix(pub Model);
 impl Kernel<1, 9> for MassMatrix {
-    const LEVEL: Level = Level::Full;
+    const CHECK: Check = Check::Full;
     const QUANTITY: &'static str = "M";
     #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, _: &[Vector3<S>; 1]) -> [S; 9] {
@@ -33,7 +33,7 @@ impl Kernel<1, 9> for MassMatrix {
 /// h(q, q̇) = τ(q, q̇, 0).
 pub(crate) struct BiasForces(pub Model);
 impl Kernel<2, 3> for BiasForces {
-    const LEVEL: Level = Level::Full;
+    const CHECK: Check = Check::Full;
     const QUANTITY: &'static str = "h";
     #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 2]) -> [S; 3] {
@@ -44,7 +44,7 @@ impl Kernel<2, 3> for BiasForces {
 /// (M(q), h(q, q̇)) from one kinematics evaluation.
 pub(crate) struct DynamicsTerms(pub Model);
 impl Kernel<2, 12> for DynamicsTerms {
-    const LEVEL: Level = Level::Full;
+    const CHECK: Check = Check::Full;
     const QUANTITY: &'static str = "M, h";
     const PAIRED: bool = false;
     #[inline(always)]
@@ -56,7 +56,7 @@ impl Kernel<2, 12> for DynamicsTerms {
 /// G(q) = τ(q, 0, 0): the actuator forces that hold the robot still.
 pub(crate) struct GravityForces(pub Model);
 impl Kernel<1, 3> for GravityForces {
-    const LEVEL: Level = Level::Full;
+    const CHECK: Check = Check::Full;
     const QUANTITY: &'static str = "G";
     #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, _: &[Vector3<S>; 1]) -> [S; 3] {
@@ -68,7 +68,7 @@ impl Kernel<1, 3> for GravityForces {
 /// Y(q, q̇, q̈) with τ = Y·π (row-major 3 × P).
 pub(crate) struct RegressorKernel(pub Model);
 impl Kernel<3, 48> for RegressorKernel {
-    const LEVEL: Level = Level::Full;
+    const CHECK: Check = Check::Full;
     const QUANTITY: &'static str = "Y";
     const PAIRED: bool = false;
     #[inline(always)]

@@ -5,13 +5,13 @@ use nalgebra::Vector3;
 
 use super::{cat, v3, Kernel};
 use crate::dynamics::Coefficients;
-use crate::kinematics::{self, Configuration, Level};
+use crate::kinematics::{self, Check, Configuration};
 use crate::lanes::Lane;
 
 /// Forward kinematics x(q).
 pub(crate) struct Position;
 impl Kernel<1, 3> for Position {
-    const LEVEL: Level = Level::Position;
+    const CHECK: Check = Check::Position;
     const QUANTITY: &'static str = "x";
     #[inline(always)]
     fn eval<S: Lane>(&self, _: &Coefficients, c: &Configuration<S>, _: &[Vector3<S>; 1]) -> [S; 3] {
@@ -20,9 +20,9 @@ impl Kernel<1, 3> for Position {
 }
 
 /// (x, ẋ, ẍ) from (q, q̇, q̈) (eq. 2 and its time derivative).
-pub(crate) struct Motion;
-impl Kernel<3, 9> for Motion {
-    const LEVEL: Level = Level::Full;
+pub(crate) struct ForwardKinematicsMotion;
+impl Kernel<3, 9> for ForwardKinematicsMotion {
+    const CHECK: Check = Check::Full;
     const QUANTITY: &'static str = "xd, xdd";
     #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 9] {
@@ -34,7 +34,7 @@ impl Kernel<3, 9> for Motion {
 /// Jx and Jq of eq. 2 (defined up to the singularities).
 pub(crate) struct Jacobians;
 impl Kernel<1, 18> for Jacobians {
-    const LEVEL: Level = Level::Position;
+    const CHECK: Check = Check::Position;
     const QUANTITY: &'static str = "Jx, Jq";
     const PAIRED: bool = false;
     #[inline(always)]
@@ -48,7 +48,7 @@ impl Kernel<1, 18> for Jacobians {
 /// The normalized singularity margins of [`Configuration::margins`].
 pub(crate) struct Margins;
 impl Kernel<1, 4> for Margins {
-    const LEVEL: Level = Level::Position;
+    const CHECK: Check = Check::Position;
     const QUANTITY: &'static str = "margins";
     #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, _: &[Vector3<S>; 1]) -> [S; 4] {
@@ -61,7 +61,7 @@ impl Kernel<1, 4> for Margins {
 /// at the singularity.
 pub(crate) struct Branches;
 impl Kernel<1, 3> for Branches {
-    const LEVEL: Level = Level::Position;
+    const CHECK: Check = Check::Position;
     const QUANTITY: &'static str = "branches";
     #[inline(always)]
     fn eval<S: Lane>(&self, _: &Coefficients, c: &Configuration<S>, _: &[Vector3<S>; 1]) -> [S; 3] {
@@ -72,7 +72,7 @@ impl Kernel<1, 3> for Branches {
 /// Eq. 1's residuals φ(q, x) at any finite (q, x) (the configuration's sin and cos of q2, q3).
 pub(crate) struct ConstraintResiduals;
 impl Kernel<2, 3> for ConstraintResiduals {
-    const LEVEL: Level = Level::Inputs;
+    const CHECK: Check = Check::Inputs;
     const QUANTITY: &'static str = "phi";
     #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 2]) -> [S; 3] {

@@ -15,7 +15,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use crate::dynamics::Coefficients;
 use crate::error::Error;
-use crate::kinematics::{Configuration, Level};
+use crate::kinematics::{Check, Configuration};
 use crate::lanes::Lane;
 use crate::mechanism::{KinematicsDerivatives, Regressor};
 use crate::simd::Isa;
@@ -25,7 +25,7 @@ pub(crate) use forward_dynamics::ForwardDynamics;
 pub(crate) use inverse_dynamics::{
     BiasForces, DynamicsTerms, GravityForces, InverseDynamics, MassMatrix, RegressorKernel,
 };
-pub(crate) use kinematics::{Branches, ConstraintResiduals, Jacobians, Margins, Motion, Position};
+pub(crate) use kinematics::{Branches, ConstraintResiduals, ForwardKinematicsMotion, Jacobians, Margins, Position};
 pub(crate) use task_space::{JointAccelerations, JointRates, TaskJacobian};
 
 /// What the call table says of a kernel: `NI` inputs of three values per sample (the first
@@ -39,10 +39,10 @@ pub(crate) trait Signature<const NI: usize, const W: usize> {
 }
 
 /// One algorithm as the checked calls see it: the [`Signature`] of its line in the call
-/// table, at a configuration checked to [`Kernel::LEVEL`].
+/// table, at a configuration checked to [`Kernel::CHECK`].
 pub(crate) trait Kernel<const NI: usize, const W: usize>: Signature<NI, W> + Sync {
     /// the checks the configuration must pass
-    const LEVEL: Level;
+    const CHECK: Check;
     /// what is computed, for the errors
     const QUANTITY: &'static str;
     /// Whether the `avx2` and `avx512` levels compute this kernel on two registers of lanes

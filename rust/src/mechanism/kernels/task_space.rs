@@ -5,13 +5,13 @@ use nalgebra::Vector3;
 
 use super::{m9, Kernel};
 use crate::dynamics::Coefficients;
-use crate::kinematics::{Configuration, Level};
+use crate::kinematics::{Check, Configuration};
 use crate::lanes::Lane;
 
 /// The task Jacobian J = Jx⁻¹·Jq = ∂x/∂q (ẋ = J q̇).
 pub(crate) struct TaskJacobian;
 impl Kernel<1, 9> for TaskJacobian {
-    const LEVEL: Level = Level::Full;
+    const CHECK: Check = Check::Full;
     const QUANTITY: &'static str = "J";
     #[inline(always)]
     fn eval<S: Lane>(&self, _: &Coefficients, c: &Configuration<S>, _: &[Vector3<S>; 1]) -> [S; 9] {
@@ -22,7 +22,7 @@ impl Kernel<1, 9> for TaskJacobian {
 /// q̇ = Jq⁻¹·Jx·ẋ (eq. 2 solved for the joint rates).
 pub(crate) struct JointRates;
 impl Kernel<2, 3> for JointRates {
-    const LEVEL: Level = Level::Task;
+    const CHECK: Check = Check::Task;
     const QUANTITY: &'static str = "qd";
     #[inline(always)]
     fn eval<S: Lane>(&self, _: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 2]) -> [S; 3] {
@@ -35,7 +35,7 @@ impl Kernel<2, 3> for JointRates {
 /// C̈ = ∂C/∂q2 q̈2 + ∂²C/∂q2² q̇2² (and likewise for the right limb), solved for q̈.
 pub(crate) struct JointAccelerations;
 impl Kernel<3, 3> for JointAccelerations {
-    const LEVEL: Level = Level::Task;
+    const CHECK: Check = Check::Task;
     const QUANTITY: &'static str = "qdd";
     #[inline(always)]
     fn eval<S: Lane>(&self, k: &Coefficients, c: &Configuration<S>, a: &[Vector3<S>; 3]) -> [S; 3] {
