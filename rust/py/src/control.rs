@@ -112,7 +112,7 @@ impl PyComputedTorque {
                 &vec3("qdd_des", &qdd_des)?,
             )
             .map_err(core_err(py))?;
-        vector(py, &tau)
+        Ok(vector(py, &tau))
     }
 
     /// track(plant, q_des, qd_des, qdd_des, dt, plant_model="distributed", q0=None, qd0=None)
@@ -187,9 +187,9 @@ pub(crate) fn rk4_step<'py>(
     let (t, dt) = (t.0, dt.0);
     check_dt(py, dt)?;
     let stage = |i: usize, q: &Vector3<f64>, qd: &Vector3<f64>| -> PyResult<(Vector3<f64>, Vector3<f64>)> {
-        let a = accel.call1((t + RK4_NODES[i] * dt, vector(py, q)?, vector(py, qd)?))?;
+        let a = accel.call1((t + RK4_NODES[i] * dt, vector(py, q), vector(py, qd)))?;
         Ok((vec3("accel(t, q, qd)", &a.extract()?)?, Vector3::zeros()))
     };
     let [q, qd, _] = control::rk4_integrate(&vec3("q", &q)?, &vec3("qd", &qd)?, dt, stage)?;
-    PyTuple::new(py, [vector(py, &q)?, vector(py, &qd)?])
+    PyTuple::new(py, [vector(py, &q), vector(py, &qd)])
 }

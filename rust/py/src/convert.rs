@@ -320,11 +320,17 @@ pub(crate) fn output<'py>(py: Python<'py>, batch: Option<usize>, tail: &[usize])
     PyArray::zeros(py, IxDyn(&dims(batch, tail)), false)
 }
 
+/// A new float64 array of shape `batch`×`tail` holding `values` (row-major).
+pub(crate) fn filled<'py>(py: Python<'py>, batch: Option<usize>, tail: &[usize], values: &[f64]) -> F64Array<'py> {
+    let out = output(py, batch, tail);
+    // SAFETY: the array was just made and nothing else refers to it
+    unsafe { out.as_slice_mut() }.expect("a new array is contiguous").copy_from_slice(values);
+    out
+}
+
 /// A new (3,) array of the vector.
-pub(crate) fn vector<'py>(py: Python<'py>, v: &asymbot::nalgebra::Vector3<f64>) -> PyResult<F64Array<'py>> {
-    let out = output(py, None, &[3]);
-    out.readwrite().as_slice_mut()?.copy_from_slice(v.as_slice());
-    Ok(out)
+pub(crate) fn vector<'py>(py: Python<'py>, v: &asymbot::nalgebra::Vector3<f64>) -> F64Array<'py> {
+    filled(py, None, &[3], v.as_slice())
 }
 
 /// Runs `f` over the samples of `batch` (None: one (3,) sample, whose error names its input

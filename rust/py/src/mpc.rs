@@ -6,7 +6,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 use super::control::gains;
-use super::convert::{core_err, output, parse_model, rows, to_pyerr, vec3, vector, ArrayIn, Real, Rows};
+use super::convert::{core_err, filled, output, parse_model, rows, to_pyerr, vec3, vector, ArrayIn, Real, Rows};
 use super::mechanism::PyMechanism;
 use asymbot::control::{self, Mpc, MpcSettings, Reference};
 use asymbot::error::{BatchError, Error};
@@ -53,6 +53,18 @@ impl<'a> RefRows<'a> {
     fn reference(&self) -> Reference<'_> {
         Reference { q: &self.q.data, qd: &self.qd.data, tau: self.tau.as_ref().map(|t| &*t.data) }
     }
+}
+
+/// The state (q, qd) of a call and the reference's rows, checked against the horizon N.
+fn inputs<'a>(
+    n: usize,
+    q: &ArrayIn<'_>,
+    qd: &ArrayIn<'_>,
+    q_ref: &'a ArrayIn<'_>,
+    qd_ref: &'a ArrayIn<'_>,
+    tau_ref: Option<&'a ArrayIn<'_>>,
+) -> PyResult<(Vector3<f64>, Vector3<f64>, RefRows<'a>)> {
+    Ok((vec3("q", q)?, vec3("qd", qd)?, RefRows::new(n, q_ref, qd_ref, tau_ref)?))
 }
 
 /// Model predictive control of the mechanism under effort limits: from the state (q, qd), the
@@ -104,15 +116,9 @@ impl PyMpcSolution {
 }
 
 /// A new (rows, 3) array of the vectors.
-fn array<'py>(py: Python<'py>, v: &[Vector3<f64>]) -> PyResult<Bound<'py, PyArray<f64, IxDyn>>> {
-    let out = output(py, Some(v.len()), &[3]);
-    {
-        let mut w = out.readwrite();
-        for (dst, src) in w.as_slice_mut()?.chunks_exact_mut(3).zip(v) {
-            dst.copy_from_slice(src.as_slice());
-        }
-    }
-    Ok(out)
+fn array<'py>(py: Python<'py>, v: &[Vector3<f64>]) -> Bound<'py, PyArray<f64, IxDyn>> {
+    let values: Vec<f64> = v.iter().flat_map(|r| r.iter().copied()).collect();
+    filled(py, Some(v.len()), &[3], &values)
 }
 
 #[pymethods]
@@ -253,15 +259,14 @@ impl PyMpc {
         max_iterations: usize,
         tol: Real,
     ) -> PyResult<PyMpcSolution> {
-        let (q, qd) = (vec3("q", &q)?, vec3("qd", &qd)?);
-        let r = RefRows::new(self.horizon(), &q_ref, &qd_ref, tau_ref.as_ref())?;
+        let (q, qd, r) = inputs(self.horizon(), &q, &qd, &q_ref, &qd_ref, tau_ref.as_ref())?;
         let inner = &mut self.inner;
         let sol = py.detach(|| inner.solve(&q, &qd, &r.reference(), max_iterations, tol.0)).map_err(mpc_err(py))?;
         let [tau, q, qd] = self.inner.solution();
         Ok(PyMpcSolution {
-            tau: array(py, tau)?.unbind(),
-            q: array(py, q)?.unbind(),
-            qd: array(py, qd)?.unbind(),
+            tau: array(py, tau).unbind(),
+            q: array(py, q).unbind(),
+            qd: array(py, qd).unbind(),
             cost: sol.cost,
             iterations: sol.iterations,
             converged: sol.converged,
@@ -283,11 +288,10 @@ impl PyMpc {
         qd_ref: ArrayIn<'py>,
         tau_ref: Option<ArrayIn<'py>>,
     ) -> PyResult<Bound<'py, PyArray<f64, IxDyn>>> {
-        let (q, qd) = (vec3("q", &q)?, vec3("qd", &qd)?);
-        let r = RefRows::new(self.horizon(), &q_ref, &qd_ref, tau_ref.as_ref())?;
+        let (q, qd, r) = inputs(self.horizon(), &q, &qd, &q_ref, &qd_ref, tau_ref.as_ref())?;
         let inner = &mut self.inner;
         let tau = py.detach(|| inner.step(&q, &qd, &r.reference())).map_err(mpc_err(py))?;
-        vector(py, &tau)
+        Ok(vector(py, &tau))
     }
 
     /// cost(q, qd, tau_seq, q_ref, qd_ref, tau_ref=None) -> float: J of the sequence tau_seq
@@ -305,9 +309,9 @@ impl PyMpc {
         qd_ref: ArrayIn<'py>,
         tau_ref: Option<ArrayIn<'py>>,
     ) -> PyResult<f64> {
-        let (q, qd, n) = (vec3("q", &q)?, vec3("qd", &qd)?, self.horizon());
+        let n = self.horizon();
+        let (q, qd, r) = inputs(n, &q, &qd, &q_ref, &qd_ref, tau_ref.as_ref())?;
         let tau = exact_rows("tau_seq", &tau_seq, n, "horizon rows")?;
-        let r = RefRows::new(n, &q_ref, &qd_ref, tau_ref.as_ref())?;
         let inner = &mut self.inner;
         py.detach(|| inner.cost(&q, &qd, &tau.data, &r.reference())).map_err(mpc_err(py))
     }
@@ -326,9 +330,9 @@ impl PyMpc {
         qd_ref: ArrayIn<'py>,
         tau_ref: Option<ArrayIn<'py>>,
     ) -> PyResult<Bound<'py, PyArray<f64, IxDyn>>> {
-        let (q, qd, n) = (vec3("q", &q)?, vec3("qd", &qd)?, self.horizon());
+        let n = self.horizon();
+        let (q, qd, r) = inputs(n, &q, &qd, &q_ref, &qd_ref, tau_ref.as_ref())?;
         let tau = exact_rows("tau_seq", &tau_seq, n, "horizon rows")?;
-        let r = RefRows::new(n, &q_ref, &qd_ref, tau_ref.as_ref())?;
         let out = output(py, Some(n), &[3]);
         {
             let mut w = out.readwrite();

@@ -6,7 +6,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
-use super::convert::{core_err, output, parse_errors, parse_model, rows, to_pyerr, vec3, ArrayIn, Errors};
+use super::convert::{core_err, filled, output, parse_errors, parse_model, rows, to_pyerr, vec3, ArrayIn, Errors};
 use super::mechanism::PyMechanism;
 use asymbot::batch::OnError;
 use asymbot::plan::{self, Limits, MarginLimits, Planner, TaskPath};
@@ -126,11 +126,7 @@ impl PyMechanism {
         let n = path.s.len();
         let duration = py.detach(|| p.plan(&path.path())).map_err(core_err(py))?;
         let prof = p.profile();
-        let arrays = [prof.t, prof.sd, prof.sdd, prof.sd_max, prof.usage].map(|v| {
-            let a = output(py, Some(n), &[]);
-            a.readwrite().as_slice_mut().expect("a new array is contiguous").copy_from_slice(v);
-            a
-        });
+        let arrays = [prof.t, prof.sd, prof.sdd, prof.sd_max, prof.usage].map(|v| filled(py, Some(n), &[], v));
         let active = PyArray1::from_slice(py, prof.active);
         let [t, sd, sdd, sd_max, usage] = arrays;
         PyTuple::new(
