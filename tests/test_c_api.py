@@ -53,6 +53,7 @@ BATCHED: list[tuple[str, Call]] = [
     ("ik", lambda m, s, **k: m.inverse_kinematics(s.x, **k)),
     ("jacobians", lambda m, s, **k: m.jacobians(s.q, **k)),
     ("margins", lambda m, s, **k: m.margins(s.q, **k)),
+    ("constraint residuals", lambda m, s, **k: m.constraint_residuals(s.q, s.x, **k)),
     ("task jacobian", lambda m, s, **k: m.task_jacobian(s.q, **k)),
     ("joint rates", lambda m, s, **k: m.joint_rates(s.q, s.xd, **k)),
     ("joint accelerations", lambda m, s, **k: m.joint_accelerations(s.q, s.qd, s.xdd, **k)),
@@ -81,9 +82,11 @@ def _step(model: str) -> Call:
 
 
 #: the scalar calls, in the order of check.c's scalars()
-SCALAR: list[tuple[str, Call]] = BATCHED[:8] + [
+#: the calls without a model, first in BATCHED, and those of each model after them
+N_PLAIN, N_MODEL = 9, 8
+SCALAR: list[tuple[str, Call]] = BATCHED[:N_PLAIN] + [
     c for i, model in enumerate(asymbot_rs.MODELS)
-    for c in [*BATCHED[8 + 8 * i: 16 + 8 * i], ("computed torque", _step(model))]
+    for c in [*BATCHED[N_PLAIN + N_MODEL * i: N_PLAIN + N_MODEL * (i + 1)], ("computed torque", _step(model))]
 ]
 
 

@@ -37,6 +37,7 @@ static void scalars(const AsymbotMechanism *m, const AsymbotComputedTorque *cons
     SCALAR("ik", s, 3, 0, 0, asymbot_inverse_kinematics(m, IN(s, X, i), o0));
     SCALAR("jacobians", s, 9, 9, 0, asymbot_jacobians(m, IN(s, Q, i), o0, o1));
     SCALAR("margins", s, 4, 0, 0, asymbot_margins(m, IN(s, Q, i), o0));
+    SCALAR("constraint residuals", s, 3, 0, 0, asymbot_constraint_residuals(m, IN(s, Q, i), IN(s, X, i), o0));
     SCALAR("task jacobian", s, 9, 0, 0, asymbot_task_jacobian(m, IN(s, Q, i), o0));
     SCALAR("joint rates", s, 3, 0, 0, asymbot_joint_rates(m, IN(s, Q, i), IN(s, XD, i), o0));
     SCALAR("joint accelerations", s, 3, 0, 0,
@@ -78,6 +79,7 @@ static void batches(const AsymbotMechanism *m, const Set *s, uint8_t *codes) {
     BATCH("ik", 3, 0, 0, asymbot_inverse_kinematics_batch(m, n, A(X), o0, codes));
     BATCH("jacobians", 9, 9, 0, asymbot_jacobians_batch(m, n, A(Q), o0, o1, codes));
     BATCH("margins", 4, 0, 0, asymbot_margins_batch(m, n, A(Q), o0, codes));
+    BATCH("constraint residuals", 3, 0, 0, asymbot_constraint_residuals_batch(m, n, A(Q), A(X), o0, codes));
     BATCH("task jacobian", 9, 0, 0, asymbot_task_jacobian_batch(m, n, A(Q), o0, codes));
     BATCH("joint rates", 3, 0, 0, asymbot_joint_rates_batch(m, n, A(Q), A(XD), o0, codes));
     BATCH("joint accelerations", 3, 0, 0, asymbot_joint_accelerations_batch(m, n, A(Q), A(QD), A(XDD), o0, codes));

@@ -43,6 +43,7 @@ void scalars(const Mechanism &m, const Set &s) {
     each(s, [&](std::size_t i) { return m.inverse_kinematics(at(s, X, i)); });
     each(s, [&](std::size_t i) { return m.jacobians(q(i)); });
     each(s, [&](std::size_t i) { return m.margins(q(i)); });
+    each(s, [&](std::size_t i) { return m.constraint_residuals(q(i), at(s, X, i)); });
     each(s, [&](std::size_t i) { return m.task_jacobian(q(i)); });
     each(s, [&](std::size_t i) { return m.joint_rates(q(i), at(s, XD, i)); });
     each(s, [&](std::size_t i) { return m.joint_accelerations(q(i), at(s, QD, i), at(s, XDD, i)); });
@@ -83,6 +84,7 @@ void batches(const Mechanism &m, const Set &s, uint8_t *codes) {
     done("ik", m.inverse_kinematics_batch(n, a[X], o0, codes), 3, 0, 0);
     done("jacobians", m.jacobians_batch(n, a[Q], o0, o1, codes), 9, 9, 0);
     done("margins", m.margins_batch(n, a[Q], o0, codes), 4, 0, 0);
+    done("constraint residuals", m.constraint_residuals_batch(n, a[Q], a[X], o0, codes), 3, 0, 0);
     done("task jacobian", m.task_jacobian_batch(n, a[Q], o0, codes), 9, 0, 0);
     done("joint rates", m.joint_rates_batch(n, a[Q], a[XD], o0, codes), 3, 0, 0);
     done("joint accelerations", m.joint_accelerations_batch(n, a[Q], a[QD], a[XDD], o0, codes), 3, 0, 0);
