@@ -22,6 +22,7 @@ from ._core import (
     WorkspaceError,
     __version__,
     complete_params,
+    rk4_step,
     simd_level,
     simd_levels,
 )
@@ -44,6 +45,7 @@ __all__ = [
     "WorkspaceError",
     "__version__",
     "complete_params",
+    "rk4_step",
     "simd_level",
     "simd_levels",
 ]

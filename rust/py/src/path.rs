@@ -1,12 +1,12 @@
 //! `asymbot_rs.Path`: the task-space paths of `asymbot::plan::path` (the Adept cycle,
 //! polylines with corner blends), their grid for the planner and their values at any s.
 
-use numpy::{PyArray1, PyArrayMethods};
+use numpy::PyArray1;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
-use super::convert::{core_err, output, rows, run, vec3, ArrayIn, Real};
+use super::convert::{core_err, filled, rows, run, vec3, ArrayIn, Real};
 use super::ParameterError;
 use asymbot::nalgebra::Vector3;
 use asymbot::plan::path::{self, Axis, Path, Piece, Stroke, BLEND_SHARE};
@@ -28,14 +28,6 @@ fn points(name: &str, a: &ArrayIn<'_>) -> PyResult<Vec<Vector3<f64>>> {
         return Err(PyValueError::new_err(format!("{name} must have shape (K, 3), got (3,)")));
     }
     Ok(r.data.chunks_exact(3).map(Vector3::from_column_slice).collect())
-}
-
-/// A new (N, 3) array of the rows `values` (3N values).
-pub(crate) fn array3<'py>(py: Python<'py>, batch: Option<usize>, values: &[f64]) -> Bound<'py, PyAny> {
-    let a = output(py, batch, &[3]);
-    // SAFETY: the array was just made and nothing else refers to it
-    unsafe { a.as_slice_mut() }.expect("a new array is contiguous").copy_from_slice(values);
-    a.into_any()
 }
 
 #[pymethods]
@@ -135,7 +127,7 @@ impl PyPath {
     fn points<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
         let arrays = self.inner.strokes().iter().map(|s| {
             let flat: Vec<f64> = s.points().iter().flat_map(|p| p.iter().copied()).collect();
-            array3(py, Some(s.points().len()), &flat)
+            filled(py, Some(s.points().len()), &[3], &flat).into_any()
         });
         PyTuple::new(py, arrays)
     }
@@ -207,7 +199,7 @@ impl PyPath {
             }
             Ok(())
         })?;
-        PyTuple::new(py, out.iter().map(|v| array3(py, batch, v)))
+        PyTuple::new(py, out.iter().map(|v| filled(py, batch, &[3], v)))
     }
 
     /// grid(n, blend_share=0.5) -> (s, stroke, x, xp, xpp, pieces): `n` grid points for the
@@ -223,9 +215,9 @@ impl PyPath {
             [
                 PyArray1::from_slice(py, g.s()).into_any(),
                 PyArray1::from_slice(py, &stroke).into_any(),
-                array3(py, Some(n), g.x()),
-                array3(py, Some(n), g.xp()),
-                array3(py, Some(n), g.xpp()),
+                filled(py, Some(n), &[3], g.x()).into_any(),
+                filled(py, Some(n), &[3], g.xp()).into_any(),
+                filled(py, Some(n), &[3], g.xpp()).into_any(),
                 PyTuple::new(py, g.pieces())?.into_any(),
             ],
         )

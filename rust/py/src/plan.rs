@@ -7,9 +7,9 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
-use super::convert::{core_err, output, parse_errors, parse_model, rows, to_pyerr, vec3, ArrayIn, Errors};
+use super::convert::{core_err, filled, output, parse_errors, parse_model, rows, to_pyerr, vec3, ArrayIn, Errors};
 use super::mechanism::PyMechanism;
-use super::path::{array3, PyPath};
+use super::path::PyPath;
 use asymbot::batch::OnError;
 use asymbot::plan::{self, Limits, MarginLimits, Planner, TaskPath, TimeLaw};
 use asymbot::{Error, Model};
@@ -103,11 +103,7 @@ fn planner(
 /// (duration, t, sd, sdd, sd_max, active, usage) of the planner's last plan (n grid points).
 fn profile<'py>(py: Python<'py>, p: &Planner, n: usize, duration: f64) -> PyResult<Vec<Bound<'py, PyAny>>> {
     let prof = p.profile();
-    let arrays = [prof.t, prof.sd, prof.sdd, prof.sd_max, prof.usage].map(|v| {
-        let a = output(py, Some(n), &[]);
-        a.readwrite().as_slice_mut().expect("a new array is contiguous").copy_from_slice(v);
-        a
-    });
+    let arrays = [prof.t, prof.sd, prof.sdd, prof.sd_max, prof.usage].map(|v| filled(py, Some(n), &[], v));
     let active = PyArray1::from_slice(py, prof.active);
     let [t, sd, sdd, sd_max, usage] = arrays;
     Ok(vec![
@@ -347,6 +343,6 @@ impl PyTimeLaw {
         let t = line("t", &t, n)?;
         let (m, model, route) = (mech.inner, parse_model(model.as_ref(), Model::Distributed)?, &path.inner);
         let st = py.detach(|| self.inner.states(&m, model, route, &t)).map_err(core_err(py))?;
-        PyTuple::new(py, [&st.q, &st.qd, &st.qdd, &st.x, &st.tau].map(|v| array3(py, Some(n), v)))
+        PyTuple::new(py, [&st.q, &st.qd, &st.qdd, &st.x, &st.tau].map(|v| filled(py, Some(n), &[3], v).into_any()))
     }
 }
