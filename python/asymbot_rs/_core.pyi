@@ -40,6 +40,7 @@ __all__ = [
     "ParameterError",
     "Path",
     "SingularityError",
+    "TimeLaw",
     "WorkspaceError",
     "__version__",
     "complete_params",
