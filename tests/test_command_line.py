@@ -151,9 +151,9 @@ def test_a_message_speaks_of_what_the_user_gave(argv: list[str], message: str, t
 def test_limits_say_what_they_got_as_numbers() -> None:
     from asymbot.limits import ActuatorLimits
 
-    with pytest.raises(ValueError, match=r"^effort\[0\] = 0 must be > 0 \(inf for no limit\)$"):
+    with pytest.raises(ValueError, match=r"^parameter tau_max\[0\] = 0 must be > 0 \(inf for no limit\)$"):
         ActuatorLimits(effort=0.0)
-    with pytest.raises(ValueError, match=r"^speed\[1\] = -2 must be > 0"):
+    with pytest.raises(ValueError, match=r"^parameter qd_max\[1\] = -2 must be > 0"):
         ActuatorLimits(speed=[1.0, -2.0, math.inf])
 
 

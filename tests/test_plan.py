@@ -307,7 +307,8 @@ def test_inf_is_no_limit_for_that_actuator(x1_plan: plan.Plan) -> None:
     assert "tau1" not in free.active_names
     assert plan.stop_at_corners(MECH, X1_CYCLE, (math.inf, 15.0, 15.0)).duration > free.duration
     for call in (plan.time_optimal, plan.stop_at_corners):
-        with pytest.raises(ParameterError, match="^tau_max is inf for every actuator.*no time") as info:
+        refused = "^parameter tau_max = inf must be finite for some actuator.*no time"
+        with pytest.raises(ParameterError, match=refused) as info:
             call(MECH, X1_CYCLE, math.inf)
         assert "\n" not in str(info.value)
     # and from Rust, for a caller of the binding
@@ -326,19 +327,25 @@ def test_rate_limits_must_be_positive() -> None:
 
 
 def test_every_limit_is_checked_by_one_rule() -> None:
-    """The planner, the design tasks, the effort-optimal moves and ActuatorLimits share
-    asymbot.limits.limit_triple: the same message names the component at fault."""
+    """The planner, the design tasks, the effort-optimal moves and ActuatorLimits share the
+    core's check (asymbot_rs.check_limit, check_limits): the same message names the component
+    at fault, by the planner's names (ActuatorLimits' speed is qd_max)."""
     from asymbot import design, optimize, trajectories
     from asymbot.limits import ActuatorLimits
 
-    message = r"^{}\[1\] = 0 must be > 0 \(inf for no limit\)$"
+    message = r"^parameter {}\[1\] = 0 must be > 0 \(inf for no limit\)$"
     with pytest.raises(ParameterError, match=message.format("qdd_max")):
         plan.time_optimal(MECH, X1_CYCLE, TAU, qdd_max=(1.0, 0.0, 1.0))
     with pytest.raises(ParameterError, match=message.format("tau_max")):
         optimize.min_effort(MECH, trajectories.DEFAULT_PICK, trajectories.DEFAULT_PLACE, 0.3, tau_max=(8.0, 0.0, 3.0))
-    with pytest.raises(ParameterError, match=message.format("speed")):
+    with pytest.raises(ParameterError, match=message.format("qd_max")):
         ActuatorLimits(speed=(1.0, 0.0, 1.0))
-    with pytest.raises(ParameterError, match=r"^tau_max\[2\] = inf must be finite and > 0$"):
+    assert ActuatorLimits(effort=3.0, speed=2.0).tau_max == (3.0,) * 3 == ActuatorLimits(effort=3.0).effort
+    with pytest.raises(ParameterError, match=r"^qd_max must be a number or 3 numbers, got shape \[2\]$"):
+        plan.time_optimal(MECH, X1_CYCLE, TAU, qd_max=(1.0, 1.0))
+    with pytest.raises(ParameterError, match="^tau_max is required$"):
+        plan.time_optimal(MECH, X1_CYCLE, None, qdd_max=1.0)
+    with pytest.raises(ParameterError, match=r"^parameter tau_max\[2\] = inf must be finite and > 0$"):
         design.Task.default(tau_max=(60.0, 15.0, math.inf))
 
 

@@ -1,7 +1,8 @@
 """The compiled core of asymbot (Rust): ``Mechanism`` with scalar and batched calls, the
 ``ComputedTorque`` and ``Mpc`` controllers, ``Path`` (task-space paths and their grid for the
 planner), ``TimeLaw`` (the time law of a plan, which samples it), the exceptions, the
-constants of the core, and the SIMD level of the batched calls (``simd_level()``,
+constants of the core, the check of the actuators' limits (``check_limit``,
+``check_limits``), and the SIMD level of the batched calls (``simd_level()``,
 ``simd_levels()``). It stands on its own: nothing here imports the ``asymbot`` package."""
 
 from ._core import (
@@ -21,6 +22,8 @@ from ._core import (
     TimeLaw,
     WorkspaceError,
     __version__,
+    check_limit,
+    check_limits,
     complete_params,
     simd_level,
     simd_levels,
@@ -43,6 +46,8 @@ __all__ = [
     "TimeLaw",
     "WorkspaceError",
     "__version__",
+    "check_limit",
+    "check_limits",
     "complete_params",
     "simd_level",
     "simd_levels",

@@ -120,7 +120,7 @@ def limit(text: str) -> tuple[float, float, float]:
     if len(values) != 3:
         raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}")
     try:
-        return limit_triple("limit", values)
+        return limit_triple("tau_max", values)
     except ParameterError:
         raise argparse.ArgumentTypeError(f"a limit must be > 0 (inf for none), got {text!r}") from None
 

@@ -35,10 +35,10 @@ import numpy.typing as npt
 
 from asymbot_rs import Mechanism as _Core
 from asymbot_rs import TimeLaw as _TimeLaw
+from asymbot_rs import check_limits
 
 from ..motion.trajectories import Tolerances, quintic
 from ..robot.errors import ParameterError
-from ..robot.limits import limit_triple
 from ..robot.types import Model, check_model
 from .paths import Grid, Path
 
@@ -72,23 +72,6 @@ def _mechanism(mech: _Core | None) -> _Core:
 
         return Mechanism()
     return mech
-
-
-def _limit(name: str, v, required: bool = False) -> np.ndarray:
-    """:func:`asymbot.limits.limit_triple` as an array."""
-    return np.array(limit_triple(name, v, required=required))
-
-
-def _limits(tau_max, qd_max, qdd_max) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The effort, rate and acceleration limits (:func:`asymbot.limits.limit_triple`); some
-    effort or acceleration limit must be finite, since with none the motion would take no
-    time."""
-    tau = _limit("tau_max", tau_max, required=True)
-    qd, qdd = _limit("qd_max", qd_max), _limit("qdd_max", qdd_max)
-    if not (np.any(np.isfinite(tau)) or np.any(np.isfinite(qdd))):
-        raise ParameterError("tau_max is inf for every actuator (and qdd_max too): with no limit on the "
-                             "accelerations the motion would take no time; give a finite effort limit")
-    return tau, qd, qdd
 
 
 def _margins(tol: Tolerances | None) -> tuple[float, float, float]:
@@ -213,8 +196,8 @@ def time_optimal(
     """
     mech = _mechanism(mech)
     model = check_model(model)
-    limits = _limits(tau_max, qd_max, qdd_max)
-    tau, qd, qdd = limits
+    tau, qd, qdd, rate, jerk = check_limits(tau_max, qd_max, qdd_max, tau_rate_max, jerk_max)
+    limits = (tau, qd, qdd)
     g = path.grid(grid)
     path.check_grid(g)
     margins = _margins(tolerances)
@@ -222,8 +205,6 @@ def time_optimal(
         out = mech.time_optimal(g.s, g.x, g.xp, g.xpp, list(g.pieces), tau, qd_max=qd, qdd_max=qdd, model=model,
                                 margins=margins)
         return _plan(mech, path, g, limits, model, out)
-    rate = None if tau_rate_max is None else _limit("tau_rate_max", tau_rate_max)
-    jerk = None if jerk_max is None else _limit("jerk_max", jerk_max)
     out = mech.time_optimal_smooth(path.core(), g.s, g.x, g.xp, g.xpp, list(g.pieces), tau, qd_max=qd, qdd_max=qdd,
                                    tau_rate_max=rate, jerk_max=jerk, model=model, margins=margins)
     return _plan(mech, path, g, limits, model, out, rate, jerk)
@@ -248,7 +229,7 @@ def durations(
     mech = _mechanism(mech)
     g = path.grid(grid)
     path.check_grid(g)
-    tau, qd, qdd = _limits(tau_max, qd_max, qdd_max)
+    tau, qd, qdd, _, _ = check_limits(tau_max, qd_max, qdd_max)
     off = np.ascontiguousarray(np.asarray(offsets, dtype=float).reshape(-1, 3))
     times, ok, code = mech.time_optimal_durations(g.s, g.x, g.xp, g.xpp, list(g.pieces), off, tau, qd_max=qd,
                                                   qdd_max=qdd, model=model, margins=_margins(tolerances),
@@ -321,7 +302,7 @@ def stop_at_corners(
     segment a rest-to-rest quintic x(t) = A + (B − A)·p(t/T), with the shortest T (bisection
     to 1e-9 relative) for which every limit holds at ``samples`` points of the segment."""
     mech = _mechanism(mech)
-    tau, qd, qdd = _limits(tau_max, qd_max, qdd_max)
+    tau, qd, qdd, _, _ = check_limits(tau_max, qd_max, qdd_max)
     sigma = np.linspace(0.0, 1.0, samples)
     p, dp, ddp = quintic(sigma)
     times = []

@@ -2,10 +2,10 @@
 
 :class:`Tolerances` holds the smallest singularity margins a motion may come to (the core's
 defaults, ``asymbot_rs.DEFAULT_MARGINS``). :func:`limit_triple` is the one check of a
-per-actuator limit (a number for all three or three, each > 0, ``inf`` for none) that the
-planner, the design tasks, the effort-optimal moves and :class:`ActuatorLimits` share, with
-the names ``tau_max`` (|τ|), ``qd_max`` (|q̇|), ``qdd_max`` (|q̈|), ``tau_rate_max`` (|τ̇|)
-and ``jerk_max`` (|q⃛|).
+per-actuator limit (a number for all three or three, each > 0, ``inf`` for none), the core's
+(``asymbot_rs.check_limit``), that the planner, the design tasks, the effort-optimal moves
+and :class:`ActuatorLimits` share, with the names ``tau_max`` (|τ|), ``qd_max`` (|q̇|),
+``qdd_max`` (|q̈|), ``tau_rate_max`` (|τ̇|) and ``jerk_max`` (|q⃛|).
 
 >>> lim = ActuatorLimits(effort=(80.0, 20.0, 20.0), speed=(1.5, 10.0, 10.0))
 >>> report = check(lim, qd, tau, t=t)       # qd, tau: (N, 3)
@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from asymbot_rs import DEFAULT_MARGINS
+from asymbot_rs import DEFAULT_MARGINS, check_limit
 
 from .errors import ParameterError
 
@@ -35,26 +35,16 @@ ACTUATORS = (("q1 (prismatic)", "N", "m/s"), ("q2 (revolute)", "N·m", "rad/s"),
 
 def limit_triple(name: str, v: Sequence[float] | float | None, *, required: bool = True,
                  finite: bool = False) -> tuple[float, float, float]:
-    """A limit per actuator: one number for all three or three, each > 0 (``inf``: no limit
-    for that actuator, unless ``finite``); ``None`` is no limit at all unless ``required``.
-    Raises :class:`ParameterError` (a ``ValueError``) naming the component at fault."""
+    """The limit ``name`` (``tau_max``, ``qd_max``, ``qdd_max``, ``tau_rate_max`` or
+    ``jerk_max``) per actuator: one number for all three or three, each > 0 (``inf``: no
+    limit for that actuator, unless ``finite``), checked by the core
+    (``asymbot_rs.check_limit``); ``None`` is no limit at all unless ``required``. Raises
+    :class:`ParameterError` (a ``ValueError``) naming the component at fault."""
     if v is None:
         if required:
             raise ParameterError(f"{name} is required")
         return (math.inf, math.inf, math.inf)
-    try:
-        a = np.asarray(v, dtype=float)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{name} must be a number or 3 numbers, got {v!r}") from None
-    if a.shape not in ((), (3,)):
-        raise ParameterError(f"{name} must be a number or 3 numbers, got shape {a.shape}")
-    a = np.broadcast_to(a, (3,))
-    bad = np.flatnonzero(~((a > 0.0) & (np.isfinite(a) | (not finite))))
-    if bad.size:
-        k = int(bad[0])
-        need = "finite and > 0" if finite else "> 0 (inf for no limit)"
-        raise ParameterError(f"{name}[{k}] = {a[k]:g} must be {need}")
-    return (float(a[0]), float(a[1]), float(a[2]))
+    return check_limit(name, v, finite=finite)
 
 
 @dataclass(frozen=True)
@@ -76,22 +66,33 @@ class Tolerances:
 
 @dataclass(frozen=True)
 class ActuatorLimits:
-    """Per-actuator magnitude limits: ``effort`` |τ_i| (N, N·m, N·m) and ``speed`` |q̇_i|
-    (m/s, rad/s, rad/s). A scalar applies to all three; ``inf`` disables a limit."""
+    """Per-actuator magnitude limits: ``effort`` |τ_i| (N, N·m, N·m), the planner's
+    ``tau_max``, and ``speed`` |q̇_i| (m/s, rad/s, rad/s), its ``qd_max``; errors name them
+    so. A scalar applies to all three; ``inf`` disables a limit."""
 
     effort: tuple[float, float, float] = (math.inf, math.inf, math.inf)
     speed: tuple[float, float, float] = (math.inf, math.inf, math.inf)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "effort", limit_triple("effort", self.effort))
-        object.__setattr__(self, "speed", limit_triple("speed", self.speed))
+        object.__setattr__(self, "effort", limit_triple("tau_max", self.effort))
+        object.__setattr__(self, "speed", limit_triple("qd_max", self.speed))
+
+    @property
+    def tau_max(self) -> tuple[float, float, float]:
+        """``effort``, by the planner's name."""
+        return self.effort
+
+    @property
+    def qd_max(self) -> tuple[float, float, float]:
+        """``speed``, by the planner's name."""
+        return self.speed
 
 
 @dataclass(frozen=True)
 class ExcitationLimits(ActuatorLimits):
     """The :class:`~asymbot.limits.ActuatorLimits` of an excitation, per joint: ``effort``
     |τ| of the nominal robot (N, N·m, N·m) and ``speed`` |q̇| (m/s, rad/s, rad/s), plus
-    ``acceleration`` |q̈| (m/s², rad/s², rad/s²). A scalar applies to all three; ``inf`` for
+    ``acceleration`` |q̈| (m/s², rad/s², rad/s², the planner's ``qdd_max``). A scalar applies to all three; ``inf`` for
     none. The defaults are about what the paper's simulation 2 demands of Table 1
     (``asymbot.identify.excitation``)."""
 
@@ -101,7 +102,12 @@ class ExcitationLimits(ActuatorLimits):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        object.__setattr__(self, "acceleration", limit_triple("acceleration", self.acceleration))
+        object.__setattr__(self, "acceleration", limit_triple("qdd_max", self.acceleration))
+
+    @property
+    def qdd_max(self) -> tuple[float, float, float]:
+        """``acceleration``, by the planner's name."""
+        return self.acceleration
 
 
 @dataclass(frozen=True)

@@ -67,6 +67,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<mpc::PyMpc>()?;
     m.add_class::<mpc::PyMpcSolution>()?;
     m.add_function(wrap_pyfunction!(params::complete_params, m)?)?;
+    m.add_function(wrap_pyfunction!(plan::check_limit, m)?)?;
+    m.add_function(wrap_pyfunction!(plan::check_limits, m)?)?;
     m.add_function(wrap_pyfunction!(simd::simd_level, m)?)?;
     m.add_function(wrap_pyfunction!(simd::simd_levels, m)?)?;
     for (name, class) in [

@@ -7,9 +7,10 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
-use super::convert::{core_err, output, parse_errors, parse_model, rows, to_pyerr, vec3, ArrayIn, Errors};
+use super::convert::{core_err, output, parse_errors, parse_model, repr, rows, to_pyerr, ArrayIn, Errors};
 use super::mechanism::PyMechanism;
 use super::path::{array3, PyPath};
+use super::ParameterError;
 use asymbot::batch::OnError;
 use asymbot::plan::{self, Limits, MarginLimits, Planner, TaskPath, TimeLaw};
 use asymbot::{Error, Model};
@@ -67,12 +68,78 @@ fn triple(name: &str, v: Option<&Bound<'_, PyAny>>) -> PyResult<[f64; 3]> {
     if let Ok(x) = v.extract::<f64>() {
         return Ok([x; 3]);
     }
-    Ok(vec3(name, &v.extract::<ArrayIn<'_>>()?)?.into())
+    let expected = format!("{name} must be a number or 3 numbers");
+    let a = v.extract::<ArrayIn<'_>>().map_err(|_| ParameterError::new_err(format!("{expected}, got {}", repr(v))))?;
+    match (a.shape(), &a.values()[..]) {
+        ([3], &[a, b, c]) => Ok([a, b, c]),
+        (shape, _) => Err(ParameterError::new_err(format!("{expected}, got shape {shape:?}"))),
+    }
 }
 
 /// An optional limit triple (None: no such limit).
 fn optional(name: &str, v: Option<&Bound<'_, PyAny>>) -> PyResult<Option<[f64; 3]>> {
     v.filter(|v| !v.is_none()).map(|v| triple(name, Some(v))).transpose()
+}
+
+/// The limits of a plan (`asymbot::plan::Limits`): tau_max required, then qd_max, qdd_max,
+/// tau_rate_max and jerk_max, each None for none.
+fn limits(py: Python<'_>, tau_max: &Bound<'_, PyAny>, others: [Option<&Bound<'_, PyAny>>; 4]) -> PyResult<Limits> {
+    let [qd_max, qdd_max, rate, jerk] = others;
+    if tau_max.is_none() {
+        return Err(ParameterError::new_err("tau_max is required"));
+    }
+    let (rate, jerk) = (optional("tau_rate_max", rate)?, optional("jerk_max", jerk)?);
+    Limits::new(triple("tau_max", Some(tau_max))?, triple("qd_max", qd_max)?, triple("qdd_max", qdd_max)?)
+        .and_then(|l| l.with_smoothness(rate, jerk))
+        .map_err(core_err(py))
+}
+
+/// check_limit(name, value, *, finite=False) -> (v1, v2, v3): the limit `name` (tau_max,
+/// qd_max, qdd_max, tau_rate_max or jerk_max), a number for all three actuators or three,
+/// each > 0 (inf: no limit for that actuator, unless `finite`), checked by the core
+/// (`asymbot::plan::Limit::check`). Raises ParameterError naming the component at fault.
+#[pyfunction]
+#[pyo3(signature = (name, value, *, finite = false))]
+pub(crate) fn check_limit(
+    py: Python<'_>,
+    name: &str,
+    value: &Bound<'_, PyAny>,
+    finite: bool,
+) -> PyResult<(f64, f64, f64)> {
+    let Some(limit) = plan::Limit::ALL.into_iter().find(|l| l.name() == name) else {
+        let names = plan::Limit::ALL.map(plan::Limit::name).join(", ");
+        return Err(PyValueError::new_err(format!("name must be one of {names}, got {name:?}")));
+    };
+    if value.is_none() {
+        return Err(ParameterError::new_err(format!("{name} must be a number or 3 numbers, got None")));
+    }
+    let [a, b, c] = limit.check(triple(name, Some(value))?, finite).map_err(core_err(py))?;
+    Ok((a, b, c))
+}
+
+/// check_limits(tau_max, qd_max=None, qdd_max=None, tau_rate_max=None, jerk_max=None)
+/// -> (tau_max, qd_max, qdd_max, tau_rate_max, jerk_max): the limits of a plan checked by
+/// the core (`asymbot::plan::Limits`) as the planner takes them, each a number for all three
+/// actuators or three, > 0 (inf: no limit for that actuator; None: inf, or for tau_rate_max
+/// and jerk_max no such limit, returned as None), some tau_max or qdd_max finite. Raises
+/// ParameterError naming the component at fault.
+#[pyfunction]
+#[pyo3(signature = (tau_max, qd_max = None, qdd_max = None, tau_rate_max = None, jerk_max = None))]
+pub(crate) fn check_limits<'py>(
+    py: Python<'py>,
+    tau_max: &Bound<'py, PyAny>,
+    qd_max: Option<&Bound<'py, PyAny>>,
+    qdd_max: Option<&Bound<'py, PyAny>>,
+    tau_rate_max: Option<&Bound<'py, PyAny>>,
+    jerk_max: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let l = limits(py, tau_max, [qd_max, qdd_max, tau_rate_max, jerk_max])?;
+    let array = |v: [f64; 3]| PyArray1::from_slice(py, &v).into_any();
+    let maybe = |v: Option<[f64; 3]>| v.map_or_else(|| py.None().into_bound(py), array);
+    PyTuple::new(
+        py,
+        [array(l.tau_max()), array(l.qd_max()), array(l.qdd_max()), maybe(l.tau_rate_max()), maybe(l.jerk_max())],
+    )
 }
 
 /// The planner of the arguments (`smooth`: tau_rate_max and jerk_max).
@@ -87,14 +154,10 @@ fn planner(
     model: Option<&Bound<'_, PyAny>>,
     margins: Option<(f64, f64, f64)>,
 ) -> PyResult<Planner> {
-    let err = core_err(py);
     let [rate, jerk] = smooth;
-    let (rate, jerk) = (optional("tau_rate_max", rate)?, optional("jerk_max", jerk)?);
-    let limits = Limits::new(triple("tau_max", Some(tau_max))?, triple("qd_max", qd_max)?, triple("qdd_max", qdd_max)?)
-        .and_then(|l| l.with_smoothness(rate, jerk))
-        .map_err(&err)?;
+    let limits = limits(py, tau_max, [qd_max, qdd_max, rate, jerk])?;
     let margins = match margins {
-        Some((d, j, p)) => MarginLimits::new(d, j, p).map_err(err)?,
+        Some((d, j, p)) => MarginLimits::new(d, j, p).map_err(core_err(py))?,
         None => MarginLimits::default(),
     };
     Ok(Planner::new(m.inner, parse_model(model, Model::Distributed)?, limits, margins))

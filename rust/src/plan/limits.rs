@@ -20,17 +20,49 @@ pub struct Limits {
     jerk_max: Option<[f64; 3]>,
 }
 
-const TAU_NAMES: [&str; 3] = ["tau_max[0]", "tau_max[1]", "tau_max[2]"];
-const QD_NAMES: [&str; 3] = ["qd_max[0]", "qd_max[1]", "qd_max[2]"];
-const QDD_NAMES: [&str; 3] = ["qdd_max[0]", "qdd_max[1]", "qdd_max[2]"];
-const TAU_RATE_NAMES: [&str; 3] = ["tau_rate_max[0]", "tau_rate_max[1]", "tau_rate_max[2]"];
-const JERK_NAMES: [&str; 3] = ["jerk_max[0]", "jerk_max[1]", "jerk_max[2]"];
+/// One of the actuators' limits, a value per actuator: the vocabulary of [`Limits`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Limit {
+    /// |τ_i| (N, N·m, N·m)
+    TauMax,
+    /// |q̇_i| (m/s, rad/s, rad/s)
+    QdMax,
+    /// |q̈_i| (m/s², rad/s², rad/s²)
+    QddMax,
+    /// |τ̇_i| (N/s, N·m/s, N·m/s)
+    TauRateMax,
+    /// |q⃛_i| (m/s³, rad/s³, rad/s³)
+    JerkMax,
+}
 
-/// `Err(InvalidParameter)` naming the first component of `v` that is not > 0.
-fn positive(names: [&'static str; 3], v: [f64; 3]) -> Result<(), Error> {
-    match names.into_iter().zip(v).find(|(_, value)| !(*value > 0.0)) {
-        Some((name, value)) => Err(Error::InvalidParameter { name, value, requirement: "> 0 (inf for none)" }),
-        None => Ok(()),
+impl Limit {
+    /// Every limit, in the order of [`Limits`].
+    pub const ALL: [Limit; 5] = [Limit::TauMax, Limit::QdMax, Limit::QddMax, Limit::TauRateMax, Limit::JerkMax];
+
+    /// The limit's name: `tau_max`, `qd_max`, `qdd_max`, `tau_rate_max` or `jerk_max`.
+    pub fn name(self) -> &'static str {
+        self.components()[0].split('[').next().unwrap_or_default()
+    }
+
+    /// The names of its components, `tau_max[0]` to `tau_max[2]`.
+    fn components(self) -> [&'static str; 3] {
+        match self {
+            Limit::TauMax => ["tau_max[0]", "tau_max[1]", "tau_max[2]"],
+            Limit::QdMax => ["qd_max[0]", "qd_max[1]", "qd_max[2]"],
+            Limit::QddMax => ["qdd_max[0]", "qdd_max[1]", "qdd_max[2]"],
+            Limit::TauRateMax => ["tau_rate_max[0]", "tau_rate_max[1]", "tau_rate_max[2]"],
+            Limit::JerkMax => ["jerk_max[0]", "jerk_max[1]", "jerk_max[2]"],
+        }
+    }
+
+    /// `v` if each component is > 0 (+∞: no limit for that actuator, unless `finite`), else
+    /// `Err(InvalidParameter)` naming the first component that is not.
+    pub fn check(self, v: [f64; 3], finite: bool) -> Result<[f64; 3], Error> {
+        let requirement = if finite { "finite and > 0" } else { "> 0 (inf for no limit)" };
+        match self.components().into_iter().zip(v).find(|(_, x)| !(*x > 0.0 && (x.is_finite() || !finite))) {
+            Some((name, value)) => Err(Error::InvalidParameter { name, value, requirement }),
+            None => Ok(v),
+        }
     }
 }
 
@@ -39,8 +71,8 @@ impl Limits {
     /// acceleration limit must be finite, since without one nothing bounds s̈ and the motion
     /// would take no time.
     pub fn new(tau_max: [f64; 3], qd_max: [f64; 3], qdd_max: [f64; 3]) -> Result<Self, Error> {
-        for (names, v) in [(TAU_NAMES, tau_max), (QD_NAMES, qd_max), (QDD_NAMES, qdd_max)] {
-            positive(names, v)?;
+        for (limit, v) in [(Limit::TauMax, tau_max), (Limit::QdMax, qd_max), (Limit::QddMax, qdd_max)] {
+            limit.check(v, false)?;
         }
         if !tau_max.iter().chain(&qdd_max).any(|v| v.is_finite()) {
             return Err(Error::InvalidParameter {
@@ -55,8 +87,8 @@ impl Limits {
     /// These limits with an effort-rate limit and a jerk limit for a smooth plan (each > 0,
     /// +∞ for none; `None`: no such limit).
     pub fn with_smoothness(self, tau_rate_max: Option<[f64; 3]>, jerk_max: Option<[f64; 3]>) -> Result<Self, Error> {
-        for (names, v) in [(TAU_RATE_NAMES, tau_rate_max), (JERK_NAMES, jerk_max)] {
-            v.map_or(Ok(()), |v| positive(names, v))?;
+        for (limit, v) in [(Limit::TauRateMax, tau_rate_max), (Limit::JerkMax, jerk_max)] {
+            v.map(|v| limit.check(v, false)).transpose()?;
         }
         Ok(Limits { tau_rate_max, jerk_max, ..self })
     }
@@ -173,6 +205,11 @@ mod tests {
             Err(Error::InvalidParameter { name: "jerk_max[2]", .. })
         ));
         let s = smooth.with_smoothness(None, Some([f64::INFINITY, 1.0, 1.0])).unwrap();
+        assert!(matches!(
+            Limit::TauMax.check([1.0, 1.0, f64::INFINITY], true),
+            Err(Error::InvalidParameter { name: "tau_max[2]", requirement: "finite and > 0", .. })
+        ));
+        assert_eq!(Limit::ALL.map(Limit::name), ["tau_max", "qd_max", "qdd_max", "tau_rate_max", "jerk_max"]);
         assert_eq!((s.tau_rate_max(), s.jerk_max()), (None, Some([f64::INFINITY, 1.0, 1.0])));
     }
 }

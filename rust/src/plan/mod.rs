@@ -40,7 +40,7 @@ mod topp;
 
 pub use batch::durations;
 pub use constraints::NONE;
-pub use limits::{Limits, MarginLimits, DEFAULT_MARGINS};
+pub use limits::{Limit, Limits, MarginLimits, DEFAULT_MARGINS};
 pub use path::TaskPath;
 pub use planner::{Planner, Profile};
 pub use smooth::{Samples, Smooth, TimeLaw};
