@@ -360,6 +360,29 @@ def test_the_margins_defaults_are_the_cores() -> None:
     assert (t.det_jx, t.jq, t.parallelogram) == asymbot_rs.DEFAULT_MARGINS == (0.05, 0.05, 0.3)
 
 
+def test_the_margins_are_checked_by_the_core() -> None:
+    """The trajectories' check, the path check and the design metrics ask the core which
+    margin of each sample is the first below its limit (asymbot_rs.margins_below), in one
+    call: the sample and the margin at fault are named."""
+    from asymbot import design, limits, trajectories
+    from asymbot.design import metrics
+
+    m = np.array([[0.9, 0.9, 0.9, 1.0], [0.9, -0.9, 0.9, 0.2], [0.01, 0.9, 0.01, 0.1], [np.nan, 0.9, 0.9, 1.0]])
+    assert limits.first_below(m).tolist() == [-1, 3, 0, 0]
+    assert limits.first_below(m, Tolerances(parallelogram=0.1)).tolist() == [-1, -1, 0, 0]
+    assert limits.first_below(m.reshape(2, 2, 4)).shape == (2, 2)
+    with pytest.raises(ParameterError, match="jq"):
+        limits.first_below(m, Tolerances(jq=-1.0))
+    with pytest.raises(ValueError, match=r"\(\.\.\., 4\)"):
+        limits.first_below(m[:, :3])
+    ok = np.array([True, True, True, False])
+    assert metrics.inside_margins(m, ok, design.Task.default(margin=0.1)).tolist() == [True, True, False, False]
+    q = np.array(MECH.inverse_kinematics(np.array([[0.0, 0.0, 0.32], [0.0, 0.0, 0.32], [0.0, 0.1, 0.32]])))
+    with pytest.raises(trajectories.SingularityError, match=r"^sample 2: .*sin theta_H = 0\.\d+ < 0\.99") as info:
+        trajectories.check_margins(MECH, q, tol=Tolerances(parallelogram=0.99))
+    assert info.value.index == 2
+
+
 def test_limits_that_cannot_hold_the_robot_still_say_where() -> None:
     with pytest.raises(ParameterError) as info:
         plan.time_optimal(MECH, X1_CYCLE, (60.0, 1.0, 1.0))

@@ -1,9 +1,10 @@
 """The compiled core of asymbot (Rust): ``Mechanism`` with scalar and batched calls, the
 ``ComputedTorque`` and ``Mpc`` controllers, ``Path`` (task-space paths and their grid for the
 planner), ``TimeLaw`` (the time law of a plan, which samples it), the exceptions, the
-constants of the core, the check of the actuators' limits (``check_limit``,
-``check_limits``), and the SIMD level of the batched calls (``simd_level()``,
-``simd_levels()``). It stands on its own: nothing here imports the ``asymbot`` package."""
+constants of the core, the checks of the actuators' limits (``check_limit``,
+``check_limits``) and of the singularity margins (``margins_below``), and the SIMD level of
+the batched calls (``simd_level()``, ``simd_levels()``). It stands on its own: nothing here
+imports the ``asymbot`` package."""
 
 from ._core import (
     DEFAULT_MARGINS,
@@ -25,6 +26,7 @@ from ._core import (
     check_limit,
     check_limits,
     complete_params,
+    margins_below,
     simd_level,
     simd_levels,
 )
@@ -49,6 +51,7 @@ __all__ = [
     "check_limit",
     "check_limits",
     "complete_params",
+    "margins_below",
     "simd_level",
     "simd_levels",
 ]

@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from ..robot.errors import ParameterError
-from ..robot.limits import ACTUATORS
+from ..robot.limits import ACTUATORS, first_below
 from ..robot.mechanism import Mechanism
 from ..robot.params import FIELD_DOCS, Params
 from .task import VARIABLES, Task
@@ -171,16 +171,9 @@ def _working(m: np.ndarray, ok: Any) -> np.ndarray:
 
 
 def inside_margins(m: np.ndarray, ok: Any, task: Task) -> np.ndarray:
-    """Samples computed, in the working mode and with every margin at least the task's."""
-    tol = task.tolerances
-    with np.errstate(invalid="ignore"):
-        return (
-            _working(m, ok)
-            & (m[..., 0] >= tol.det_jx)
-            & (m[..., 1] >= tol.jq)
-            & (m[..., 2] >= tol.jq)
-            & (m[..., 3] >= tol.parallelogram)
-        )
+    """Samples computed, in the working mode and with every margin at least the task's (the
+    core's check, :func:`asymbot.limits.first_below`)."""
+    return _working(m, ok) & (first_below(m, task.tolerances) < 0)
 
 
 def _masked_min(v: np.ndarray, ok: np.ndarray) -> np.ndarray:

@@ -55,7 +55,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..robot.errors import AsymbotError, SingularityError, WorkspaceError
-from ..robot.limits import Tolerances
+from ..robot.limits import Tolerances, first_below
 from . import paper
 
 __all__ = [
@@ -385,19 +385,18 @@ def check_margins(mech, q, x=None, t=None, tol: Tolerances | None = None) -> dic
     reach) at the first sample whose measures fall below ``tol``; return the measures."""
     tol = Tolerances() if tol is None else tol
     m = margins(mech, q, x)
-    limits = dict(zip(MEASURES, (tol.det_jx, tol.jq, tol.jq, tol.parallelogram)))
-    bad = {k: np.flatnonzero(~(v >= limits[k])) for k, v in m.items()}
-    first = [(idx[0], k) for k, idx in bad.items() if idx.size]
-    if first:
-        i, k = min(first)
-        i = int(i)
+    first = first_below(np.column_stack(list(m.values())), tol)
+    bad = np.flatnonzero(first >= 0)
+    if bad.size:
+        i = int(bad[0])
+        k, limit = MEASURES[first[i]], tol.limits()[first[i]]
         value = m[k][i]
         qi = np.atleast_2d(q)[i]
         if k == "sin theta_H" and value <= 0.0:
             _raise(WorkspaceError, f"{_where(t, i)}: q = {qi.tolist()}: the central (PPaP) limb cannot "
                    f"reach x2: |x2| >= a5 = {mech.params.a5} m", i)
         _raise(SingularityError, f"{_where(t, i)}: q = {qi.tolist()} is too near a singularity: "
-               f"{k} = {value:.4g} < {limits[k]:.4g}", i)
+               f"{k} = {value:.4g} < {limit:.4g}", i)
     return m
 
 

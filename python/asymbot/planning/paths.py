@@ -39,6 +39,7 @@ from asymbot_rs import Path as _CorePath
 
 from ..motion.trajectories import MEASURES, Tolerances, margins
 from ..robot.errors import ParameterError, SingularityError, WorkspaceError
+from ..robot.limits import first_below
 
 __all__ = [
     "BLEND_SHARE",
@@ -510,9 +511,10 @@ def check_path(path: Path, mech=None, tolerances: Tolerances | None = None, spac
             at += f"; the path reaches |x1| = {reach:.6g} m >= a2 = {p.a2:g} m, where the distal bars cannot reach"
         raise WorkspaceError(f"the path leaves the working mode at {at}")
     values = margins(mech, q, x)
-    limits = dict(zip(MEASURES, (tol.det_jx, tol.jq, tol.jq, tol.parallelogram)))
-    bad = [(int(idx[0]), name) for name in MEASURES if (idx := np.flatnonzero(~(values[name] >= limits[name]))).size]
-    if bad:
-        i, name = min(bad)
+    first = first_below(np.column_stack(list(values.values())), tol)
+    bad = np.flatnonzero(first >= 0)
+    if bad.size:
+        i = int(bad[0])
+        name = MEASURES[first[i]]
         raise SingularityError(f"the path comes too near a singularity at {where(i)}: {name} = "
-                               f"{values[name][i]:.4g} < {limits[name]:.4g}")
+                               f"{values[name][i]:.4g} < {tol.limits()[first[i]]:.4g}")

@@ -23,11 +23,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from asymbot_rs import DEFAULT_MARGINS, check_limit
+from asymbot_rs import DEFAULT_MARGINS, check_limit, margins_below
 
 from .errors import ParameterError
 
-__all__ = ["ActuatorLimits", "ExcitationLimits", "LimitCheck", "LimitsReport", "Tolerances", "check", "limit_triple"]
+__all__ = [
+    "ActuatorLimits",
+    "ExcitationLimits",
+    "LimitCheck",
+    "LimitsReport",
+    "Tolerances",
+    "check",
+    "first_below",
+    "limit_triple",
+]
 
 #: Actuator names and units: (name, effort unit, speed unit).
 ACTUATORS = (("q1 (prismatic)", "N", "m/s"), ("q2 (revolute)", "N·m", "rad/s"), ("q3 (revolute)", "N·m", "rad/s"))
@@ -62,6 +71,19 @@ class Tolerances:
     det_jx: float = DEFAULT_MARGINS[0]
     jq: float = DEFAULT_MARGINS[1]
     parallelogram: float = DEFAULT_MARGINS[2]
+
+    def limits(self) -> tuple[float, float, float, float]:
+        """The limit of each of the core's four margins (``Mechanism.margins``' order)."""
+        return (self.det_jx, self.jq, self.jq, self.parallelogram)
+
+
+def first_below(m: np.ndarray, tol: Tolerances | None = None) -> np.ndarray:
+    """The first margin of each sample of ``m`` (..., 4), the core's margins
+    (``Mechanism.margins``), below ``tol`` (the defaults if ``None``): its place 0–3, or −1
+    where every margin holds (NaN is below every limit); checked by the core in one call
+    (``asymbot_rs.margins_below``)."""
+    t = Tolerances() if tol is None else tol
+    return np.asarray(margins_below(np.asarray(m, dtype=float), (t.det_jx, t.jq, t.parallelogram)))
 
 
 @dataclass(frozen=True)

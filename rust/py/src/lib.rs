@@ -69,6 +69,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(params::complete_params, m)?)?;
     m.add_function(wrap_pyfunction!(plan::check_limit, m)?)?;
     m.add_function(wrap_pyfunction!(plan::check_limits, m)?)?;
+    m.add_function(wrap_pyfunction!(plan::margins_below, m)?)?;
     m.add_function(wrap_pyfunction!(simd::simd_level, m)?)?;
     m.add_function(wrap_pyfunction!(simd::simd_levels, m)?)?;
     for (name, class) in [

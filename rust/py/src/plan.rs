@@ -142,6 +142,37 @@ pub(crate) fn check_limits<'py>(
     )
 }
 
+/// The margin limits of the arguments (None: `asymbot_rs.DEFAULT_MARGINS`).
+fn margin_limits(py: Python<'_>, margins: Option<(f64, f64, f64)>) -> PyResult<MarginLimits> {
+    match margins {
+        Some((d, j, p)) => MarginLimits::new(d, j, p).map_err(core_err(py)),
+        None => Ok(MarginLimits::default()),
+    }
+}
+
+/// margins_below(m, margins=DEFAULT_MARGINS) -> first: the first margin of each sample of m
+/// (..., 4), `Mechanism.margins`' det Jx/a2², J_q22 and J_q33/(a1 a2), sin θ_H, below its
+/// limit in `margins` (det Jx/a2², |J_q22|, |J_q33|/(a1 a2), sin θ_H), checked by the core
+/// (`asymbot::plan::MarginLimits::below`): 0–3, or −1 where every margin holds (int8,
+/// m's shape without its last axis); NaN is below every limit.
+#[pyfunction]
+#[pyo3(signature = (m, margins = None))]
+pub(crate) fn margins_below<'py>(
+    py: Python<'py>,
+    m: ArrayIn<'py>,
+    margins: Option<(f64, f64, f64)>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let limits = margin_limits(py, margins)?;
+    let Some((&4, lead)) = m.shape().split_last() else {
+        return Err(PyValueError::new_err(format!("m must have shape (..., 4), got {:?}", m.shape())));
+    };
+    let lead = lead.to_vec();
+    let values = m.values();
+    let mut first = vec![0_i8; values.len() / 4];
+    py.detach(|| limits.below_batch(&values, &mut first));
+    PyArray1::from_vec(py, first).reshape(lead).map(Bound::into_any)
+}
+
 /// The planner of the arguments (`smooth`: tau_rate_max and jerk_max).
 #[allow(clippy::too_many_arguments)]
 fn planner(
@@ -156,10 +187,7 @@ fn planner(
 ) -> PyResult<Planner> {
     let [rate, jerk] = smooth;
     let limits = limits(py, tau_max, [qd_max, qdd_max, rate, jerk])?;
-    let margins = match margins {
-        Some((d, j, p)) => MarginLimits::new(d, j, p).map_err(core_err(py))?,
-        None => MarginLimits::default(),
-    };
+    let margins = margin_limits(py, margins)?;
     Ok(Planner::new(m.inner, parse_model(model, Model::Distributed)?, limits, margins))
 }
 

@@ -163,20 +163,44 @@ impl MarginLimits {
         MarginLimits { det_jx: self.det_jx.max(tol), jq: self.jq.max(tol), parallelogram: self.parallelogram.max(tol) }
     }
 
+    /// The first margin of `m` ([`Mechanism::margins`](crate::Mechanism::margins): det
+    /// Jx/a2², J_q22 and J_q33/(a1 a2), sin θ_H) below its limit, by its place in `m`, if any;
+    /// the arms' margins count by their magnitude and NaN is below every limit.
+    pub fn below(&self, m: &[f64; 4]) -> Option<usize> {
+        let limits = [self.det_jx, self.jq, self.jq, self.parallelogram];
+        measures(m).into_iter().zip(limits).position(|(v, tol)| !(v >= tol))
+    }
+
+    /// Batched [`below`](Self::below): m (4N, N samples of 4 margins) → `first[i]`, the first
+    /// margin of sample i below its limit, or −1 where every margin holds.
+    pub fn below_batch(&self, m: &[f64], first: &mut [i8]) {
+        for (f, m) in first.iter_mut().zip(m.chunks_exact(4)) {
+            let m: &[f64; 4] = m.try_into().unwrap_or_else(|_| unreachable!("chunks of 4"));
+            // at most 3: fits an i8
+            *f = self.below(m).map_or(-1, |k| k as i8);
+        }
+    }
+
     /// `Err(Singular)` naming the first margin of `m` (in the order of
     /// [`Mechanism::margins`](crate::Mechanism::margins)) below its limit.
     pub(crate) fn check(&self, m: &[f64; 4]) -> Result<(), Error> {
-        let measures = [
-            (Singularity::DetJx, m[0], self.det_jx),
-            (Singularity::Arm(Limb::Left), m[1].abs(), self.jq),
-            (Singularity::Arm(Limb::Right), m[2].abs(), self.jq),
-            (Singularity::Parallelogram, m[3], self.parallelogram),
+        const KINDS: [Singularity; 4] = [
+            Singularity::DetJx,
+            Singularity::Arm(Limb::Left),
+            Singularity::Arm(Limb::Right),
+            Singularity::Parallelogram,
         ];
-        match measures.into_iter().find(|(_, v, tol)| !(v >= tol)) {
-            Some((kind, value, tol)) => Err(Error::Singular { kind, value, tol }),
+        let limits = [self.det_jx, self.jq, self.jq, self.parallelogram];
+        match self.below(m) {
+            Some(k) => Err(Error::Singular { kind: KINDS[k], value: measures(m)[k], tol: limits[k] }),
             None => Ok(()),
         }
     }
+}
+
+/// The measures the margins limit: det Jx/a2², |J_q22|/(a1 a2), |J_q33|/(a1 a2), sin θ_H.
+fn measures(m: &[f64; 4]) -> [f64; 4] {
+    [m[0], m[1].abs(), m[2].abs(), m[3]]
 }
 
 #[cfg(test)]
@@ -194,6 +218,14 @@ mod tests {
         assert!(Limits::new([1.0; 3], [f64::INFINITY; 3], [1.0, -1.0, 1.0]).is_err());
         assert!(Limits::new([1.0; 3], [f64::NAN; 3], [1.0; 3]).is_err());
         assert!(MarginLimits::new(0.1, -0.1, 0.3).is_err());
+        let mut first = [0; 4];
+        let m = [[0.9, -0.9, 0.9, 1.0], [0.01, 0.9, 0.9, 0.1], [0.9, 0.9, -0.01, 0.1], [0.9, 0.9, 0.9, f64::NAN]];
+        DEFAULT_MARGINS.below_batch(m.as_flattened(), &mut first);
+        assert_eq!(first, [-1, 0, 2, 3]);
+        assert!(matches!(
+            DEFAULT_MARGINS.check(&m[2]),
+            Err(Error::Singular { kind: Singularity::Arm(Limb::Right), tol: 0.05, .. })
+        ));
         assert_eq!(Limits::efforts([2.0; 3]).unwrap().tau_max(), [2.0; 3]);
         let smooth = Limits::efforts([2.0; 3]).unwrap();
         assert!(matches!(
