@@ -307,7 +307,8 @@ def test_inf_is_no_limit_for_that_actuator(x1_plan: plan.Plan) -> None:
     assert "tau1" not in free.active_names
     assert plan.stop_at_corners(MECH, X1_CYCLE, (math.inf, 15.0, 15.0)).duration > free.duration
     for call in (plan.time_optimal, plan.stop_at_corners):
-        with pytest.raises(ParameterError, match="^tau_max is inf for every actuator.*no time") as info:
+        refused = "^parameter tau_max = inf must be finite for some actuator.*no time"
+        with pytest.raises(ParameterError, match=refused) as info:
             call(MECH, X1_CYCLE, math.inf)
         assert "\n" not in str(info.value)
     # and from Rust, for a caller of the binding
@@ -326,19 +327,25 @@ def test_rate_limits_must_be_positive() -> None:
 
 
 def test_every_limit_is_checked_by_one_rule() -> None:
-    """The planner, the design tasks, the effort-optimal moves and ActuatorLimits share
-    asymbot.limits.limit_triple: the same message names the component at fault."""
+    """The planner, the design tasks, the effort-optimal moves and ActuatorLimits share the
+    core's check (asymbot_rs.check_limit, check_limits): the same message names the component
+    at fault, by the planner's names (ActuatorLimits' speed is qd_max)."""
     from asymbot import design, optimize, trajectories
     from asymbot.limits import ActuatorLimits
 
-    message = r"^{}\[1\] = 0 must be > 0 \(inf for no limit\)$"
+    message = r"^parameter {}\[1\] = 0 must be > 0 \(inf for no limit\)$"
     with pytest.raises(ParameterError, match=message.format("qdd_max")):
         plan.time_optimal(MECH, X1_CYCLE, TAU, qdd_max=(1.0, 0.0, 1.0))
     with pytest.raises(ParameterError, match=message.format("tau_max")):
         optimize.min_effort(MECH, trajectories.DEFAULT_PICK, trajectories.DEFAULT_PLACE, 0.3, tau_max=(8.0, 0.0, 3.0))
-    with pytest.raises(ParameterError, match=message.format("speed")):
+    with pytest.raises(ParameterError, match=message.format("qd_max")):
         ActuatorLimits(speed=(1.0, 0.0, 1.0))
-    with pytest.raises(ParameterError, match=r"^tau_max\[2\] = inf must be finite and > 0$"):
+    assert ActuatorLimits(effort=3.0, speed=2.0).tau_max == (3.0,) * 3 == ActuatorLimits(effort=3.0).effort
+    with pytest.raises(ParameterError, match=r"^qd_max must be a number or 3 numbers, got shape \[2\]$"):
+        plan.time_optimal(MECH, X1_CYCLE, TAU, qd_max=(1.0, 1.0))
+    with pytest.raises(ParameterError, match="^tau_max is required$"):
+        plan.time_optimal(MECH, X1_CYCLE, None, qdd_max=1.0)
+    with pytest.raises(ParameterError, match=r"^parameter tau_max\[2\] = inf must be finite and > 0$"):
         design.Task.default(tau_max=(60.0, 15.0, math.inf))
 
 
@@ -351,6 +358,29 @@ def test_the_margins_defaults_are_the_cores() -> None:
     assert trajectories.Tolerances is limits.Tolerances is Tolerances
     t = Tolerances()
     assert (t.det_jx, t.jq, t.parallelogram) == asymbot_rs.DEFAULT_MARGINS == (0.05, 0.05, 0.3)
+
+
+def test_the_margins_are_checked_by_the_core() -> None:
+    """The trajectories' check, the path check and the design metrics ask the core which
+    margin of each sample is the first below its limit (asymbot_rs.margins_below), in one
+    call: the sample and the margin at fault are named."""
+    from asymbot import design, limits, trajectories
+    from asymbot.design import metrics
+
+    m = np.array([[0.9, 0.9, 0.9, 1.0], [0.9, -0.9, 0.9, 0.2], [0.01, 0.9, 0.01, 0.1], [np.nan, 0.9, 0.9, 1.0]])
+    assert limits.first_below(m).tolist() == [-1, 3, 0, 0]
+    assert limits.first_below(m, Tolerances(parallelogram=0.1)).tolist() == [-1, -1, 0, 0]
+    assert limits.first_below(m.reshape(2, 2, 4)).shape == (2, 2)
+    with pytest.raises(ParameterError, match="jq"):
+        limits.first_below(m, Tolerances(jq=-1.0))
+    with pytest.raises(ValueError, match=r"\(\.\.\., 4\)"):
+        limits.first_below(m[:, :3])
+    ok = np.array([True, True, True, False])
+    assert metrics.inside_margins(m, ok, design.Task.default(margin=0.1)).tolist() == [True, True, False, False]
+    q = np.array(MECH.inverse_kinematics(np.array([[0.0, 0.0, 0.32], [0.0, 0.0, 0.32], [0.0, 0.1, 0.32]])))
+    with pytest.raises(trajectories.SingularityError, match=r"^sample 2: .*sin theta_H = 0\.\d+ < 0\.99") as info:
+        trajectories.check_margins(MECH, q, tol=Tolerances(parallelogram=0.99))
+    assert info.value.index == 2
 
 
 def test_limits_that_cannot_hold_the_robot_still_say_where() -> None:
