@@ -239,18 +239,6 @@ impl<R: Rows<W>, S: Lanes<L>, I: Isa, const L: usize, const W: usize, const K: u
     }
 }
 
-/// The groups of `A`, and where it declines (too few rows left, or a sample it cannot vouch
-/// for) those of the narrower `B`: a batch's last rows in narrower lanes.
-impl<A: Group<K>, B: Group<K>, const K: usize> Group<K> for (A, B) {
-    #[inline(always)]
-    fn group(&self, i: usize, outs: &mut [&mut [f64]; K], r: usize, left: usize) -> usize {
-        match self.0.group(i, outs, r, left) {
-            0 => self.1.group(i, outs, r, left),
-            done => done,
-        }
-    }
-}
-
 /// A batched call as the driver sees it: the `L` samples from sample `i` on at once in lanes
 /// `S`, written into rows r..r + L of the chunk's `K` outputs, or `false` (nothing written)
 /// where the lanes cannot vouch for them; one sample through the scalar path.
@@ -352,8 +340,7 @@ impl Mechanism {
     ) -> Result<usize, BatchError> {
         let one = |i| rows.one(i);
         // the driver at `L` rows a step and the instruction set `I`: `at!(@drive L, I, groups)`
-        // with the groups given; `at!(S, L, I)` in lanes `S`, one register a step;
-        // `at!(S, L, I, paired 2L)` two side by side (`Pair<S>`), the batch's last rows in one
+        // with the groups given; `at!(S, L, I)` in lanes `S`, `L` samples a step
         macro_rules! at {
             (@drive $l:literal, $isa:ty, $groups:expr) => {
                 drive::<NI, W, K, $l, $isa, _, _>(inputs, outs, widths, Some(name), on_error, self.parallel(), $groups, one)
@@ -361,22 +348,20 @@ impl Mechanism {
             ($s:ty, $l:literal, $isa:ty) => {
                 at!(@drive $l, $isa, InLanes::<R, $s, $isa, $l, W>(rows, PhantomData))
             };
-            ($s:ty, $l:literal, $isa:ty, paired $l2:literal) => {
-                at!(@drive $l2, $isa, (
-                    InLanes::<R, Pair<$s>, $isa, $l2, W>(rows, PhantomData),
-                    InLanes::<R, $s, $isa, $l, W>(rows, PhantomData),
-                ))
-            };
         }
-        // `R::PAIRED` is a constant: only the arm taken is compiled for a kernel
+        // `R::PAIRED` is a constant: only the arm taken is compiled for a kernel. A paired
+        // kernel's last rows (fewer than a pair) and a pair with a sample the lanes cannot
+        // vouch for go through the scalar path, not through one register's lanes: a third
+        // and fourth copy of every paired kernel cost more build time than those few samples
+        // cost time (docs/performance.md, "Build")
         match self.simd_level() {
             Level::Scalar => at!(@drive 1, Baseline, NoGroups),
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-            Level::Avx2 if R::PAIRED => at!(F4Avx, 4, Avx2, paired 8),
+            Level::Avx2 if R::PAIRED => at!(Pair<F4Avx>, 8, Avx2),
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
             Level::Avx2 => at!(F4Avx, 4, Avx2),
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
-            Level::Avx512 if R::PAIRED => at!(F8Avx512, 8, Avx512, paired 16),
+            Level::Avx512 if R::PAIRED => at!(Pair<F8Avx512>, 16, Avx512),
             #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
             Level::Avx512 => at!(F8Avx512, 8, Avx512),
             // Sse2, and elsewhere than on x86 the levels that never are available

@@ -593,7 +593,7 @@ fn in_plane<S: Lane>(a: Vector3<S>, sa: S) -> Vector3<S> {
 
 /// a·b for a in the plane x1 = 0.
 #[inline(always)]
-fn dot_plane<S: Lane>(a: &Vector3<S>, b: &Vector3<S>) -> S {
+pub(crate) fn dot_plane<S: Lane>(a: &Vector3<S>, b: &Vector3<S>) -> S {
     a[1] * b[1] + a[2] * b[2]
 }
 

@@ -204,7 +204,9 @@ pub(crate) trait Isa {
 /// The compile target's baseline (the `scalar` and `sse2` levels).
 pub(crate) struct Baseline;
 impl Isa for Baseline {
-    #[inline(always)]
+    // a function of its own, as at the other levels: the serial and the parallel path of the
+    // batch driver call one copy of the chunk loop (inlined, each had its own: build time)
+    #[inline(never)]
     fn run<J: Job>(job: J) -> J::Output {
         job.run()
     }

@@ -5,7 +5,7 @@ use nalgebra::Vector3;
 
 use super::tangent::Tangent;
 use super::{Sink, Sum};
-use crate::kinematics::{Configuration, Motion};
+use crate::kinematics::{dot_plane, Configuration, Motion};
 use crate::lanes::Lane;
 use crate::params::{pi, Params};
 
@@ -45,8 +45,9 @@ pub(crate) fn basis<S: Lane>(
 
     sink.kq(&I_AC, 1, 1.0, qdd[1]);
     sink.kq(&I_AC, 2, 1.0, qdd[2]);
-    sink.kq(&I_CE, 1, 1.0, -m.tc.dot(&f_ce));
-    sink.kq(&I_CE, 2, 1.0, -m.td.dot(&f_df));
+    // ∂C/∂q2 and ∂D/∂q3 lie in the plane x1 = 0; the minus sign in the factor (exact)
+    sink.kq(&I_CE, 1, -1.0, dot_plane(&m.tc, &f_ce));
+    sink.kq(&I_CE, 2, -1.0, dot_plane(&m.td, &f_df));
     for i in 0..3 {
         sink.fx(&I_CE, i, 1.0, f_ce[i] + f_df[i]);
     }
@@ -108,13 +109,13 @@ pub(crate) fn tangent<S: Lane>(
     if t.along_acceleration(2) {
         sink.kq(&I_AC, 2, 1.0, S::splat(1.0));
     }
-    sink.kq(&I_CE, 1, 1.0, -m.tc.dot(&df_ce));
-    sink.kq(&I_CE, 2, 1.0, -m.td.dot(&df_df));
+    sink.kq(&I_CE, 1, -1.0, dot_plane(&m.tc, &df_ce));
+    sink.kq(&I_CE, 2, -1.0, dot_plane(&m.td, &df_df));
     if t.along_c() {
-        sink.kq(&I_CE, 1, 1.0, -t.tc.dot(&distal(inv_a22, &c.u, vc, m.xdd - m.cdd)));
+        sink.kq(&I_CE, 1, -1.0, dot_plane(&t.tc, &distal(inv_a22, &c.u, vc, m.xdd - m.cdd)));
     }
     if t.along_d() {
-        sink.kq(&I_CE, 2, 1.0, -t.td.dot(&distal(inv_a22, &c.w, vd, m.xdd - m.ddd)));
+        sink.kq(&I_CE, 2, -1.0, dot_plane(&t.td, &distal(inv_a22, &c.w, vd, m.xdd - m.ddd)));
     }
     for i in 0..3 {
         sink.fx(&I_CE, i, 1.0, df_ce[i] + df_df[i]);
