@@ -1,10 +1,14 @@
 //! The path builders of `asymbot::plan::path`: x, x′ and x″ continuous where segments and
 //! blends meet, the peak curvature 1/radius, x′ and x″ the derivatives of x, the grid's
-//! counts and share, and the errors for sharp turns, blends that do not fit and coarse grids.
+//! counts and share, the errors for sharp turns, blends that do not fit and coarse grids, and
+//! the check of a path against a mechanism.
 //! (tests/test_paths.py checks that the grids are those of Python's `asymbot.paths`.)
 
-use asymbot::plan::path::{adept_cycle, polyline, Axis, Path, PathPoint, Piece, Stroke, BLEND_SHARE, MAX_TURN};
-use asymbot::{Error, ErrorCode};
+use asymbot::plan::path::{
+    adept_cycle, polyline, Axis, Path, PathPoint, Piece, Stroke, BLEND_SHARE, CHECK_SPACING, MAX_TURN,
+};
+use asymbot::plan::MarginLimits;
+use asymbot::{Error, ErrorCode, Mechanism, Params};
 use nalgebra::Vector3;
 
 fn corners() -> Vec<Vector3<f64>> {
@@ -235,4 +239,34 @@ fn sharp_turns_blends_that_do_not_fit_and_bad_waypoints_are_refused() {
     let strokes = vec![cycle().strokes()[0].clone(), far];
     assert!(matches!(Path::new(strokes), Err(Error::StrokeGap { stroke: 1, .. })));
     assert!(matches!(Path::new(Vec::new()), Err(Error::InvalidParameter { name: "strokes", .. })));
+}
+
+/// The check samples the path every 0.25 mm and names the first sample out of the working
+/// mode before any too near a singularity: the cycle centred on x1 = 0 reaches x1 = 0.305 m,
+/// beyond a2, and is refused where the left arm can no longer reach x3 = 0.295 m, though the
+/// stretching arm's margin fails earlier; a demanding det Jx margin refuses the Table 1
+/// cycle as it rises.
+#[test]
+fn the_check_names_the_first_sample_out_of_the_working_mode_then_the_first_too_near_a_singularity() {
+    let mech = Mechanism::new(Params::paper());
+    let margins = MarginLimits::default();
+    assert_eq!(cycle().check(&mech, &margins, CHECK_SPACING), Ok(()));
+    let centred = adept_cycle(Vector3::new(0.0, 0.0, 0.32), Axis::X1, 0.025, 0.305, 0.01).unwrap();
+    let err = centred.check(&mech, &margins, CHECK_SPACING).unwrap_err();
+    let at = err.grid_point().unwrap();
+    assert_eq!(err.code(), ErrorCode::OutOfReach, "{err}");
+    assert!(at.index == 1192 && (at.s - 0.297947).abs() < 1e-6 && (at.x[0] - 0.278603).abs() < 1e-6, "{err}");
+    // numpy's linspace, as Python's check sampled
+    assert_eq!(at.s, at.index as f64 * (centred.length() / (centred.length() / CHECK_SPACING).ceil()));
+    let strict = MarginLimits::new(0.7, 0.05, 0.3).unwrap();
+    let err = cycle().check(&mech, &strict, CHECK_SPACING).unwrap_err();
+    assert_eq!(err.code(), ErrorCode::SingularJx, "{err}");
+    assert!(err.to_string().ends_with("det Jx / a2^2| = 0.699873 < tol = 0.7"), "{err}");
+    assert_eq!(err.grid_point().unwrap().index, 16);
+    for spacing in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+        assert!(matches!(
+            cycle().check(&mech, &margins, spacing),
+            Err(Error::InvalidParameter { name: "spacing", .. })
+        ));
+    }
 }

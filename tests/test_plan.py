@@ -411,6 +411,23 @@ def test_a_path_leaving_the_workspace_says_where() -> None:
         plan.time_optimal(MECH, X1_CYCLE, TAU, tolerances=Tolerances(det_jx=0.7))
 
 
+def test_a_checked_path_is_not_checked_again_by_the_planner() -> None:
+    # det Jx/a2^2 of the cycle is lowest between two of the check's samples (0.25 mm apart),
+    # where a grid point of the planner falls: a margin between the two minima tells which
+    # check ran
+    tol = Tolerances(det_jx=0.6762887)
+    checked = paths.adept_cycle(mech=MECH, tolerances=tol)
+    assert checked.checked_for(MECH, tol) and not checked.checked_for(MECH)
+    assert not checked.checked_for(asymbot.Mechanism(), tol)
+    unchecked = paths.adept_cycle(check=False)
+    assert not unchecked.checked_for(MECH, tol)
+    with pytest.raises(SingularityError, match=r"grid point \d+ .*det Jx / a2\^2\| = 0.676288 < tol = 0.676289"):
+        plan.time_optimal(MECH, unchecked, TAU, tolerances=tol)
+    # the planner checks the checked path's grid points in the working mode only
+    once = plan.time_optimal(MECH, checked, TAU, tolerances=tol)
+    assert once.duration == plan.time_optimal(MECH, unchecked, TAU).duration
+
+
 def test_a_grid_too_coarse_for_the_corners_is_refused() -> None:
     with pytest.raises(ParameterError, match="too coarse for the corner radius 0.01 m"):
         plan.time_optimal(MECH, X1_CYCLE, TAU, grid=200)

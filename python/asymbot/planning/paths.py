@@ -37,9 +37,8 @@ import numpy as np
 
 from asymbot_rs import Path as _CorePath
 
-from ..motion.trajectories import MEASURES, Tolerances, margins
-from ..robot.errors import ParameterError, SingularityError, WorkspaceError
-from ..robot.limits import first_below
+from ..motion.trajectories import Tolerances
+from ..robot.errors import ParameterError, WorkspaceError
 
 __all__ = [
     "BLEND_SHARE",
@@ -299,6 +298,7 @@ class Path:
         self.length = float(lengths.sum())
         self._grids: dict[tuple[int, float], Grid] = {}  # grid() is asked for the same grid again and again
         self._core: _CorePath | None = None
+        self._checked: list[tuple[object, Tolerances]] = []  # (mech, tolerances) that check_path accepted
 
     def arc_length(self) -> float:
         """The geometric length of the whole path (m)."""
@@ -409,9 +409,15 @@ class Path:
                 [(st.points, st.radius, [(q.s0, q.s1, q.control) for q in st._pieces]) for st in self.strokes])
         return self._core
 
+    def checked_for(self, mech, tolerances: Tolerances | None = None) -> bool:
+        """Whether :func:`check_path` accepted this path for this very ``mech`` and
+        ``tolerances`` (the defaults if ``None``)."""
+        tol = Tolerances() if tolerances is None else tolerances
+        return any(m is mech and t == tol for m, t in self._checked)
+
     def __getstate__(self) -> dict:
-        # the core's twin does not pickle; core() makes it again
-        return {**self.__dict__, "_core": None}
+        # the core's twin does not pickle (core() makes it again), and a copy is checked anew
+        return {**self.__dict__, "_core": None, "_checked": []}
 
     def translated(self, offset: Sequence[float]) -> Path:
         """The same path moved by ``offset`` (m)."""
@@ -485,36 +491,22 @@ def adept_cycle(
 def check_path(path: Path, mech=None, tolerances: Tolerances | None = None, spacing: float = 2.5e-4) -> None:
     """Sample ``path`` every ``spacing`` m of s and raise, naming s and x of the first bad
     point, ``WorkspaceError`` where the working mode of ``mech`` (Table 1 if ``None``) cannot
-    reach it and ``SingularityError`` where a singularity margin (the core's margins) is
-    below ``tolerances`` (:class:`asymbot.trajectories.Tolerances`)."""
+    reach it, else ``SingularityError`` where a singularity margin (the core's margins) is
+    below ``tolerances`` (:class:`asymbot.trajectories.Tolerances`). Checked by the core
+    (``asymbot_rs.Path.check``); the path remembers it (:meth:`Path.checked_for`), so that
+    the planner does not check the margins again."""
     if mech is None:
         from ..robot.mechanism import Mechanism
 
         mech = Mechanism()
     tol = Tolerances() if tolerances is None else tolerances
-    s = np.linspace(0.0, path.length, max(2, int(math.ceil(path.length / spacing)) + 1))
-    x, _, _ = path.evaluate(s)
-    q, ok, _ = mech.inverse_kinematics(x, errors="mask")
-    p = mech.params
-    def where(i: int) -> str:
-        return f"s = {s[i]:.6g} m, x = ({x[i, 0]:.6g}, {x[i, 1]:.6g}, {x[i, 2]:.6g}) m"
-
-    if not np.all(ok):
-        i = int(np.argmin(ok))
-        at = where(i)
-        try:
-            mech.inverse_kinematics(x[i])
-        except WorkspaceError as exc:  # its message names x
-            at = f"s = {s[i]:.6g} m: {exc}"
-        reach = float(np.max(np.abs(x[:, 0])))
-        if reach >= p.a2:
-            at += f"; the path reaches |x1| = {reach:.6g} m >= a2 = {p.a2:g} m, where the distal bars cannot reach"
-        raise WorkspaceError(f"the path leaves the working mode at {at}")
-    values = margins(mech, q, x)
-    first = first_below(np.column_stack(list(values.values())), tol)
-    bad = np.flatnonzero(first >= 0)
-    if bad.size:
-        i = int(bad[0])
-        name = MEASURES[first[i]]
-        raise SingularityError(f"the path comes too near a singularity at {where(i)}: {name} = "
-                               f"{values[name][i]:.4g} < {tol.limits()[first[i]]:.4g}")
+    try:
+        path.core().check(mech, (tol.det_jx, tol.jq, tol.parallelogram), spacing)
+    except WorkspaceError as exc:
+        reach = max(float(np.max(np.abs(st.points[:, 0]))) for st in path.strokes)
+        a2 = mech.params.a2
+        if reach >= a2:
+            exc.args = (f"{exc}; the path's waypoints reach |x1| = {reach:.6g} m >= a2 = {a2:g} m, where the distal "
+                        f"bars cannot reach",)
+        raise
+    path._checked.append((mech, tol))

@@ -200,7 +200,9 @@ def time_optimal(
     limits = (tau, qd, qdd)
     g = path.grid(grid)
     path.check_grid(g)
-    margins = _margins(tolerances)
+    # a path that check_path accepted for this mech and these tolerances is not checked
+    # again: the planner then checks only what it must, its grid points' working mode
+    margins = (0.0, 0.0, 0.0) if path.checked_for(mech, tolerances) else _margins(tolerances)
     if tau_rate_max is None and jerk_max is None:
         out = mech.time_optimal(g.s, g.x, g.xp, g.xpp, list(g.pieces), tau, qd_max=qd, qdd_max=qdd, model=model,
                                 margins=margins)

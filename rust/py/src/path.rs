@@ -7,9 +7,11 @@ use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
 use super::convert::{core_err, filled, rows, run, vec3, ArrayIn, Real};
+use super::mechanism::PyMechanism;
+use super::plan::margin_limits;
 use super::ParameterError;
 use asymbot::nalgebra::Vector3;
-use asymbot::plan::path::{self, Axis, Path, Piece, Stroke, BLEND_SHARE};
+use asymbot::plan::path::{self, Axis, Path, Piece, Stroke, BLEND_SHARE, CHECK_SPACING};
 use asymbot::BatchError;
 
 /// Path(points, radius=0.0): a path of strokes, each run from rest to rest: straight segments
@@ -35,8 +37,7 @@ impl PyPath {
     /// adept_cycle(at=(-0.1525, 0, 0.32), axis="x1", height=0.025, length=0.305,
     /// radius=0.01) -> Path: the Adept cycle from `at` (m), `height` up (−x3), `length` along
     /// +axis ("x1" or "x2"), `height` down and back, two strokes with corner blends of
-    /// `radius` (m; 0 stops at the corners). Not checked against a mechanism (the planner
-    /// checks its grid points).
+    /// `radius` (m; 0 stops at the corners). Not checked against a mechanism (`check` does).
     #[staticmethod]
     #[pyo3(signature = (at = None, axis = "x1", height = Real(0.025), length = Real(0.305), radius = Real(0.01)), text_signature = "(at=(-0.1525, 0.0, 0.32), axis='x1', height=0.025, length=0.305, radius=0.01)")]
     fn adept_cycle(
@@ -229,6 +230,23 @@ impl PyPath {
     #[pyo3(signature = (n, blend_share = Real(BLEND_SHARE)), text_signature = "(self, /, n, blend_share=0.5)")]
     fn check_grid(&self, py: Python<'_>, n: usize, blend_share: Real) -> PyResult<()> {
         py.detach(|| self.inner.grid(n, blend_share.0).and_then(|g| self.inner.check_grid(&g))).map_err(core_err(py))
+    }
+
+    /// check(mech, margins=DEFAULT_MARGINS, spacing=2.5e-4): the path sampled every
+    /// `spacing` m of s (`asymbot::plan::path::Path::check`); raises WorkspaceError where a
+    /// sample leaves the working mode of `mech`, else SingularityError where one comes
+    /// closer to a singularity than `margins` (det Jx/a2², |J_q22|, |J_q33|/(a1 a2), sin
+    /// θ_H), naming the first such sample (`index`), its s and x.
+    #[pyo3(signature = (mech, margins = None, spacing = Real(CHECK_SPACING)), text_signature = "(self, /, mech, margins=DEFAULT_MARGINS, spacing=0.00025)")]
+    fn check(
+        &self,
+        py: Python<'_>,
+        mech: PyRef<'_, PyMechanism>,
+        margins: Option<(f64, f64, f64)>,
+        spacing: Real,
+    ) -> PyResult<()> {
+        let (m, limits) = (mech.inner, margin_limits(py, margins)?);
+        py.detach(|| self.inner.check(&m, &limits, spacing.0)).map_err(core_err(py))
     }
 
     fn __repr__(&self) -> String {

@@ -143,7 +143,7 @@ pub(crate) fn check_limits<'py>(
 }
 
 /// The margin limits of the arguments (None: `asymbot_rs.DEFAULT_MARGINS`).
-fn margin_limits(py: Python<'_>, margins: Option<(f64, f64, f64)>) -> PyResult<MarginLimits> {
+pub(crate) fn margin_limits(py: Python<'_>, margins: Option<(f64, f64, f64)>) -> PyResult<MarginLimits> {
     match margins {
         Some((d, j, p)) => MarginLimits::new(d, j, p).map_err(core_err(py)),
         None => Ok(MarginLimits::default()),

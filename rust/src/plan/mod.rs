@@ -24,7 +24,8 @@
 //! the workspace, a design study) with one planner per thread.
 //!
 //! The modules: `limits` (the actuators' limits, the singularity margins), [`path`] (the
-//! path builders, their grid and the planner's view of it, [`TaskPath`]), `terms` (the
+//! path builders, their check against a mechanism, their grid and the planner's view of it,
+//! [`TaskPath`]), `terms` (the
 //! efforts along a path), `constraints`, `topp` (the closed-form one-step problems),
 //! `planner` ([`Planner`]), `smooth` (smooth plans, [`Planner::plan_smooth`], and the time law
 //! of every plan, [`TimeLaw`]) and `batch` ([`durations`]).

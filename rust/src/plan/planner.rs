@@ -7,13 +7,13 @@
 use nalgebra::Vector3;
 
 use super::constraints::{Constraints, Point, MAX_ROWS, NONE};
+use super::path::check::{within_margins, working_point};
 use super::path::TaskPath;
 use super::terms::path_terms;
 use super::topp::{u_max, Half, Interval};
 use super::{Limits, MarginLimits};
 use crate::dynamics::Model;
 use crate::error::{finite, Error, GridPoint, Place};
-use crate::kinematics::{self, Assembly, Configuration};
 use crate::mechanism::{JointAccelerations, JointRates, Kernel, Mechanism};
 
 /// Friction passes at most (only with viscous friction; one pass otherwise).
@@ -78,7 +78,9 @@ pub struct Profile<'a> {
 
 impl Planner {
     /// A planner for `mech` with mass model `model`, the actuators' `limits` and the
-    /// smallest singularity margins the path may come to.
+    /// smallest singularity margins the path may come to at the grid points (for a path
+    /// checked by [`Path::check`](super::path::Path::check), `MarginLimits::new(0.0, 0.0,
+    /// 0.0)`: the grid points in the working mode only, above the mechanism's threshold).
     pub fn new(mech: Mechanism, model: Model, limits: Limits, margins: MarginLimits) -> Self {
         Planner {
             mech,
@@ -197,23 +199,15 @@ impl Planner {
         }
     }
 
-    /// q, q′, q″ and the coefficients of τ at x, refusing an x outside the workspace or
-    /// beyond the margin limits.
+    /// q, q′, q″ and the coefficients of τ at x, refusing an x out of the working mode or
+    /// beyond the margin limits (the per-point check of [`Path::check`](super::path::Path::check)).
     fn point(&self, x: &Vector3<f64>, xp: &Vector3<f64>, xpp: &Vector3<f64>) -> Result<Point, Error> {
-        let (p, k, tol) = (self.mech.params(), self.mech.coefficients(), self.mech.singular_tol());
         finite("x", x)?;
         finite("xp", xp)?;
         finite("xpp", xpp)?;
-        // the angles of x, assembled at x itself: one forward kinematics fewer than
-        // Mechanism::inverse_kinematics followed by a configuration at q
-        let q = kinematics::inverse_kinematics(p, x, Assembly::Any)?;
-        let c = Configuration::assemble(p, &q, x);
-        if !(c.det_jx > 0.0) {
-            let distance = (kinematics::forward_kinematics(p, &q)? - x).norm();
-            return Err(Error::OtherAssemblyMode { distance });
-        }
-        kinematics::check_configuration(p, tol, x[1], c.det_jx, c.s)?;
-        self.margins.at_least(tol).check(&c.margins(p))?;
+        let (q, c) = working_point(&self.mech, x)?;
+        within_margins(&self.mech, &self.margins, &c)?;
+        let k = self.mech.coefficients();
         let qp = Vector3::from(JointRates.eval(k, &c, &[q, *xp]));
         let qpp = Vector3::from(JointAccelerations.eval(k, &c, &[q, qp, *xpp]));
         let terms = path_terms(k, self.model, &c, &qp, &qpp);

@@ -1,5 +1,5 @@
-//! Geometric task-space paths x(s), x′(s) = dx/ds, x″(s) on a path parameter s (m), and
-//! their grid for the [`Planner`](super::Planner) (docs/planning.md, "Paths"; the same
+//! Geometric task-space paths x(s), x′(s) = dx/ds, x″(s) on a path parameter s (m), their
+//! check against a mechanism ([`Path::check`]) and their grid for the [`Planner`](super::Planner) (docs/planning.md, "Paths"; the same
 //! builders as Python's `asymbot.paths`, which give the same grid).
 //!
 //! A [`Path`] is a sequence of [`Stroke`]s, each run from rest to rest (a pick-and-place
@@ -31,14 +31,18 @@
 //! let cycle = adept_cycle(Vector3::new(-0.1525, 0.0, 0.32), Axis::X1, 0.025, 0.305, 0.01)?;
 //! let grid = cycle.grid(1000, asymbot::plan::path::BLEND_SHARE)?;
 //! cycle.check_grid(&grid)?;
+//! let mech = Mechanism::new(Params::paper());
+//! cycle.check(&mech, &MarginLimits::default(), asymbot::plan::path::CHECK_SPACING)?;
+//! // checked: the planner needs to check its grid points in the working mode only
 //! let limits = Limits::efforts([60.0, 15.0, 15.0])?;
-//! let mut planner = Planner::new(Mechanism::new(Params::paper()), Model::Distributed, limits, MarginLimits::default());
+//! let mut planner = Planner::new(mech, Model::Distributed, limits, MarginLimits::new(0.0, 0.0, 0.0)?);
 //! let time = planner.plan(&grid.task_path())?;
 //! assert!((time - 0.4231).abs() < 1e-4); // README.md
 //! # Ok::<(), asymbot::Error>(())
 //! ```
 
 mod blend;
+pub(crate) mod check;
 mod grid;
 mod numeric;
 mod stroke;
@@ -48,6 +52,7 @@ use nalgebra::Vector3;
 use crate::error::Error;
 use numeric::pairwise_sum;
 
+pub use check::CHECK_SPACING;
 pub use grid::{Grid, TaskPath};
 use stroke::check_points;
 pub use stroke::{Piece, Stroke};
@@ -193,8 +198,7 @@ pub enum Axis {
 /// The Adept cycle from `at` (m): `height` up (towards the base, −x3), `length` along
 /// +`axis`, `height` down, and back the same way: two strokes (there and back), each from
 /// rest to rest, with corner blends of `radius` (m; 0 stops at the corners too). Starts and
-/// ends at `at`. The planner checks that its grid points lie in the working mode with the
-/// margins it is given (Python's `adept_cycle` also checks the path on a finer sampling).
+/// ends at `at`. Not checked against a mechanism: [`Path::check`] does.
 pub fn adept_cycle(at: Vector3<f64>, axis: Axis, height: f64, length: f64, radius: f64) -> Result<Path, Error> {
     crate::error::finite("at", &at)?;
     for (name, value) in [("height", height), ("length", length)] {
