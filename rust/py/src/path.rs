@@ -232,12 +232,12 @@ impl PyPath {
         py.detach(|| self.inner.grid(n, blend_share.0).and_then(|g| self.inner.check_grid(&g))).map_err(core_err(py))
     }
 
-    /// check(mech, margins=DEFAULT_MARGINS, spacing=2.5e-4): the path sampled every
+    /// check(mech, margins=None, spacing=2.5e-4): the path sampled every
     /// `spacing` m of s (`asymbot::plan::path::Path::check`); raises WorkspaceError where a
     /// sample leaves the working mode of `mech`, else SingularityError where one comes
-    /// closer to a singularity than `margins` (det Jx/a2², |J_q22|, |J_q33|/(a1 a2), sin
+    /// closer to a singularity than `margins` (None: `DEFAULT_MARGINS`; det Jx/a2², |J_q22|, |J_q33|/(a1 a2), sin
     /// θ_H), naming the first such sample (`index`), its s and x.
-    #[pyo3(signature = (mech, margins = None, spacing = Real(CHECK_SPACING)), text_signature = "(self, /, mech, margins=DEFAULT_MARGINS, spacing=0.00025)")]
+    #[pyo3(signature = (mech, margins = None, spacing = Real(CHECK_SPACING)), text_signature = "(self, /, mech, margins=None, spacing=0.00025)")]
     fn check(
         &self,
         py: Python<'_>,
