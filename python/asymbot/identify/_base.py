@@ -94,8 +94,7 @@ def _samples(mech: Mechanism, n: int, seed: int) -> tuple[np.ndarray, np.ndarray
     margins of :class:`~asymbot.trajectories.Tolerances`, random rates and accelerations."""
     p = mech.params
     rng = np.random.default_rng(seed)
-    tol = Tolerances()
-    limits = (tol.det_jx, tol.jq, tol.jq, tol.parallelogram)
+    limits = Tolerances().limits()
     kept: list[np.ndarray] = []
     for _ in range(50):
         q = np.column_stack([

@@ -147,7 +147,7 @@ class _Problem:
         q, qd, qdd = _series(coef, self.start, self.w, self.grid, self.trig)
         m, ok_, _ = self.mech.margins(q, errors="mask")
         ok = np.asarray(ok_)
-        tol = np.array([self.tol.det_jx, self.tol.jq, self.tol.jq, self.tol.parallelogram])
+        tol = np.array(self.tol.limits())
         margin = np.where(ok[:, None], np.abs(np.nan_to_num(m)) / tol - 1.0, -1.0)
         lim = self.limits
         speed = safety - np.abs(qd) / np.array(lim.speed)

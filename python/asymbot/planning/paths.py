@@ -501,7 +501,7 @@ def check_path(path: Path, mech=None, tolerances: Tolerances | None = None, spac
         mech = Mechanism()
     tol = Tolerances() if tolerances is None else tolerances
     try:
-        path.core().check(mech, (tol.det_jx, tol.jq, tol.parallelogram), spacing)
+        path.core().check(mech, tol.core_margins(), spacing)
     except WorkspaceError as exc:
         reach = max(float(np.max(np.abs(st.points[:, 0]))) for st in path.strokes)
         a2 = mech.params.a2

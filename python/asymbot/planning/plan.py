@@ -75,8 +75,7 @@ def _mechanism(mech: _Core | None) -> _Core:
 
 
 def _margins(tol: Tolerances | None) -> tuple[float, float, float]:
-    t = Tolerances() if tol is None else tol
-    return (t.det_jx, t.jq, t.parallelogram)
+    return (Tolerances() if tol is None else tol).core_margins()
 
 
 @dataclass(frozen=True, eq=False)

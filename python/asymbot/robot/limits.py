@@ -72,6 +72,11 @@ class Tolerances:
     jq: float = DEFAULT_MARGINS[1]
     parallelogram: float = DEFAULT_MARGINS[2]
 
+    def core_margins(self) -> tuple[float, float, float]:
+        """The three limits in the form the core's calls take as ``margins`` (that of
+        ``asymbot_rs.DEFAULT_MARGINS``)."""
+        return (self.det_jx, self.jq, self.parallelogram)
+
     def limits(self) -> tuple[float, float, float, float]:
         """The limit of each of the core's four margins (``Mechanism.margins``' order)."""
         return (self.det_jx, self.jq, self.jq, self.parallelogram)
@@ -83,7 +88,7 @@ def first_below(m: np.ndarray, tol: Tolerances | None = None) -> np.ndarray:
     where every margin holds (NaN is below every limit); checked by the core in one call
     (``asymbot_rs.margins_below``)."""
     t = Tolerances() if tol is None else tol
-    return np.asarray(margins_below(np.asarray(m, dtype=float), (t.det_jx, t.jq, t.parallelogram)))
+    return np.asarray(margins_below(np.asarray(m, dtype=float), t.core_margins()))
 
 
 @dataclass(frozen=True)
